@@ -1,0 +1,114 @@
+cmake_minimum_required(VERSION 3.16)
+project(valvetrain_hil VERSION 0.1.0 LANGUAGES CXX)
+
+# Layers (DESIGN.md): model <- config, output, analysis <- ros glue <- executables. Only the ROS
+# glue and the executables see ROS headers.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs message_generation)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenSSL REQUIRED)
+
+add_message_files(FILES
+  CamState.msg CamContact.msg CamContactArray.msg ValveTrainMotion.msg
+  ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg)
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES vt_model vt_config vt_output vt_analysis vt_ros
+  CATKIN_DEPENDS roscpp rosbag std_msgs message_runtime
+  DEPENDS EIGEN3 YAML_CPP)
+
+# --- physics: Eigen only ---------------------------------------------------------------
+add_library(vt_model
+  src/model/periodic_smoothing_spline.cpp
+  src/model/cam_profile.cpp
+  src/model/names.cpp
+  src/model/phasing.cpp
+  src/model/lubricant.cpp
+  src/model/ehl_line_contact.cpp
+  src/model/rigid_valve_train.cpp
+  src/model/kinematic_engine.cpp)
+target_include_directories(vt_model PUBLIC include)
+target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
+
+# --- configuration: YAML -> parameter structs -------------------------------------------
+add_library(vt_config
+  src/config/config_error.cpp
+  src/config/yaml_reader.cpp
+  src/config/engine_reader.cpp
+  src/config/engine_validation.cpp
+  src/config/engine_loader.cpp)
+target_include_directories(vt_config PUBLIC include)
+target_link_libraries(vt_config PUBLIC vt_model PRIVATE yaml-cpp OpenSSL::Crypto)
+
+# --- analysis ---------------------------------------------------------------------------
+add_library(vt_analysis src/analysis/run_summary.cpp)
+target_include_directories(vt_analysis PUBLIC include)
+target_link_libraries(vt_analysis PUBLIC vt_model)
+
+# --- output: files without ROS (CSV, atomic writes, provenance) --------------------------
+set(BUILD_INFO_CPP ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
+add_custom_target(vt_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUTPUT=${BUILD_INFO_CPP}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${BUILD_INFO_CPP}
+  COMMENT "Recording the git revision")
+add_library(vt_output src/output/atomic_file.cpp src/output/csv_sink.cpp ${BUILD_INFO_CPP})
+add_dependencies(vt_output vt_build_info)
+target_include_directories(vt_output PUBLIC include)
+target_link_libraries(vt_output PUBLIC vt_model)
+
+# --- ROS glue: messages, bags ------------------------------------------------------------
+add_library(vt_ros src/ros/message_conversion.cpp src/ros/bag_sink.cpp)
+target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(vt_ros PUBLIC vt_output ${catkin_LIBRARIES})
+add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+# --- executables ---------------------------------------------------------------------------
+add_executable(valvetrain
+  src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp)
+target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_ros)
+set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
+
+install(TARGETS valvetrain vt_model vt_config vt_output vt_analysis vt_ros
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/valvetrain_hil/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# --- tests ------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  # The layer rule, checked at build time: no ROS, SUNDIALS or YAML header below the glue.
+  # (catkin_run_tests_target takes the command as one string.)
+  catkin_run_tests_target("layers" "header_rules" "layers-header_rules.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/python/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR} --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/layers-header_rules.xml")
+
+  set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
+  foreach(t periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train)
+    catkin_add_gtest(test_${t} test/test_${t}.cpp)
+    target_link_libraries(test_${t} vt_model ${GTEST_MAIN_LIBRARIES})
+    target_compile_definitions(test_${t} PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")
+  endforeach()
+  catkin_add_gtest(test_engine_loader test/test_engine_loader.cpp)
+  target_link_libraries(test_engine_loader vt_config yaml-cpp ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_engine_loader PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")
+  catkin_add_gtest(test_csv_sink test/test_csv_sink.cpp)
+  target_link_libraries(test_csv_sink vt_output ${GTEST_MAIN_LIBRARIES})
+
+  # Python tests: independent readers of our outputs (python rosbag, rosbags), the CLI's
+  # exit codes and messages. Run by pytest with the venv that holds the pinned PyPI tools.
+  set(VT_PYTHON /usr/bin/python3 CACHE FILEPATH "Python that runs the Python tests (make test: .venv)")
+  catkin_run_tests_target("pytest" "python" "pytest-python.xml"
+    COMMAND "${CMAKE_COMMAND} -E env VALVETRAIN_BIN=${CATKIN_DEVEL_PREFIX}/bin/valvetrain VT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} VT_REQUIRE_INDEPENDENT_READERS=1 ${VT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test/python --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()

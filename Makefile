@@ -1,0 +1,47 @@
+# valvetrain_hil: the two commands are `make demo` and `make test` (README.md).
+# Debian's ROS lives under /usr; a pyenv python3 first on PATH breaks catkin, so /usr/bin
+# goes first for everything here.
+SHELL := /bin/bash
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+BUILD ?= build
+JOBS ?= 2
+VALVETRAIN := $(BUILD)/devel/bin/valvetrain
+SETUP := source $(BUILD)/devel/setup.bash
+
+.PHONY: all deps build demo test bench clean
+
+all: build
+
+deps:
+	@scripts/install_deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DVT_PYTHON=$(CURDIR)/.venv/bin/python > $(BUILD).configure.log 2>&1 \
+	  || { cat $(BUILD).configure.log; exit 1; }
+	@cmake --build $(BUILD) -j$(JOBS) -- --no-print-directory
+
+demo: build
+	@mkdir -p out
+	@$(SETUP) && $(VALVETRAIN) simulate config/engine_4cyl_diesel.yaml --cam-rpm 1100 \
+	  --duration 0.5 --out out/demo.bag --out out/demo.csv
+	@/usr/bin/python3 scripts/plot_run.py out/demo.csv out/demo.png
+
+# Every result file that must appear: one per gtest source, the Python suite, the layer rule.
+EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)) \
+  pytest-python.xml layers-header_rules.xml
+
+test: build
+	@rm -rf $(BUILD)/test_results
+	@cmake --build $(BUILD) --target tests -j$(JOBS) -- --no-print-directory
+	@echo "running tests (log: $(BUILD)/run_tests.log)"
+	@$(SETUP) && cmake --build $(BUILD) --target run_tests \
+	  -- --no-print-directory -k > $(BUILD)/run_tests.log 2>&1 || true
+	@catkin_test_results $(BUILD)/test_results > $(BUILD)/catkin_test_results.log; rc=$$?; \
+	  grep -v '^Summary' $(BUILD)/catkin_test_results.log | grep -v '^$$' || true; \
+	  echo "catkin_test_results: exit $$rc"; \
+	  /usr/bin/python3 scripts/test_summary.py $(BUILD)/test_results $(EXPECTED_RESULTS); rc2=$$?; \
+	  exit $$(( rc != 0 || rc2 != 0 ))
+
+clean:
+	rm -rf $(BUILD) $(BUILD).configure.log out

@@ -1,0 +1,13 @@
+// The valvetrain subcommands. Each returns the process exit status: 0 success, 2 bad input
+// (configuration or command line; the message names the file, key or option), 1 failure.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace valvetrain_hil::cli {
+
+int run_check(const std::vector<std::string>& args);
+int run_simulate(const std::vector<std::string>& args);
+
+}  // namespace valvetrain_hil::cli

@@ -1,0 +1,185 @@
+#include "arguments.h"
+#include "commands.h"
+#include "valvetrain_hil/analysis/run_summary.h"
+#include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/model/kinematic_engine.h"
+#include "valvetrain_hil/output/csv_sink.h"
+#include "valvetrain_hil/ros/bag_sink.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+namespace valvetrain_hil::cli {
+
+namespace {
+
+const char* kHelp =
+    "usage: valvetrain simulate CONFIG --cam-rpm RPM --duration S --out FILE [--out FILE ...]\n"
+    "  --cam-rpm RPM          camshaft speed at the input end [r/min] (crank = 2 x cam)\n"
+    "  --duration S           simulated time [s]\n"
+    "  --out FILE             FILE.bag (topics of the simulator node) or FILE.csv (one row\n"
+    "                         per sample); repeat for both\n"
+    "  --sample-rate HZ       internal sample grid (default 20000)\n"
+    "  --state-rate HZ        bag state topics and accelerometer batch rate (default 1000;\n"
+    "                         must divide the sample rate)\n"
+    "  --active In.2,Ex.2     elements to drive (default: the config's active_elements)\n"
+    "  --start-angle-rad A    cam angle at t = 0 (default 0: cylinder 1 firing TDC)\n"
+    "  --model NAME           kinematic (the only model of this version)\n"
+    "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
+    "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
+    "  --quiet                no progress, no summary\n";
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void print_peak(const char* what, const analysis::Peak& p, double scale, const char* unit) {
+  if (!p.seen) {
+    std::printf("  %-26s n/a\n", what);
+    return;
+  }
+  std::printf("  %-26s %10.4g %-6s", what, p.value * scale, unit);
+  if (!p.element.empty()) std::printf(" at %s,", p.element.c_str());
+  std::printf(" t = %.5f s, cam angle %.2f deg\n", p.time_s, p.cam_angle_rad * 180.0 / M_PI);
+}
+
+}  // namespace
+
+int run_simulate(const std::vector<std::string>& argv) {
+  const Arguments args(argv,
+                       {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
+                        "--active", "--start-angle-rad", "--model", "--namespace",
+                        "--stamp-origin", "--speed-profile"},
+                       {"--quiet", "--help"});
+  if (args.flag("--help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
+  if (args.has("--speed-profile"))
+    throw UsageError("--speed-profile needs a dynamic model; the kinematic model runs at "
+                     "constant speed (use --cam-rpm)");
+  const auto rpm = args.number("--cam-rpm", 0.0);
+  if (!rpm) throw UsageError("--cam-rpm is required");
+  const auto duration = args.number("--duration", 0.0);
+  if (!duration) throw UsageError("--duration is required");
+  const double sample_rate = args.number("--sample-rate", 0.0).value_or(20000.0);
+  const double state_rate = args.number("--state-rate", 0.0).value_or(1000.0);
+  const double ratio = sample_rate / state_rate;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
+    throw UsageError("--state-rate " + std::to_string(state_rate) +
+                     " must divide --sample-rate " + std::to_string(sample_rate));
+  const std::string model_name = args.value("--model").value_or("kinematic");
+  if (model_name != "kinematic")
+    throw UsageError("--model '" + model_name + "' is not available in this version "
+                     "(expected: kinematic)");
+  const auto outs = args.values("--out");
+  if (outs.empty()) throw UsageError("--out FILE.bag or FILE.csv is required");
+  for (const auto& o : outs)
+    if (!ends_with(o, ".bag") && !ends_with(o, ".csv"))
+      throw UsageError("--out '" + o + "': expected a name ending in .bag or .csv");
+
+  const std::string path = args.positional()[0];
+  config::LoadedEngine loaded;
+  try {
+    loaded = config::load_engine_file(path);
+  } catch (const config::ConfigError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
+    return 2;
+  }
+  for (const auto& w : loaded.warnings) std::fprintf(stderr, "%s\n", w.format().c_str());
+  std::vector<std::string> active = loaded.engine.active_elements;
+  if (const auto a = args.value("--active")) {
+    active = split_list(*a);
+    for (const auto& name : active) {
+      bool known = false;
+      for (const auto& c : loaded.engine.cams) known = known || c.name == name;
+      if (!known) throw UsageError("--active: '" + name + "' is not a cam in " + path);
+    }
+  }
+
+  const model::KinematicEngine engine(loaded.engine, active);
+  const double omega = *rpm * M_PI / 30.0;
+  const double theta0 = args.number("--start-angle-rad", -INFINITY).value_or(0.0);
+
+  output::Provenance prov;
+  prov.package_version = output::package_version();
+  prov.git_revision = output::git_revision();
+  prov.config_file = path;
+  prov.config_sha256 = loaded.content_sha256;
+  prov.engine_name = loaded.engine.name;
+  prov.model = engine.layout().model_name;
+  prov.model_description = engine.layout().model_description;
+  prov.sample_rate_hz = sample_rate;
+  prov.model_time_origin_s = args.number("--stamp-origin", 0.0).value_or(std::floor(now_s()));
+  prov.element_names = engine.layout().element_names;
+  prov.fields_not_modelled = engine.layout().fields_not_modelled;
+
+  std::vector<std::unique_ptr<output::SampleSink>> sinks;
+  const std::string ns = args.value("--namespace").value_or("/valvetrain");
+  for (const auto& o : outs) {
+    if (ends_with(o, ".bag"))
+      sinks.push_back(std::make_unique<ros_glue::BagSink>(o, ns, static_cast<int>(std::round(ratio))));
+    else
+      sinks.push_back(std::make_unique<output::CsvSink>(o));
+  }
+  for (auto& s : sinks) s->begin(engine.layout(), prov);
+
+  const bool quiet = args.flag("--quiet");
+  const bool tty = isatty(STDERR_FILENO) && !quiet;
+  const long long n = static_cast<long long>(std::llround(*duration * sample_rate)) + 1;
+  analysis::RunSummary summary(engine.layout().element_names);
+  model::Sample sample;
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto last_report = wall0;
+  for (long long i = 0; i < n; ++i) {
+    engine.sample(static_cast<double>(i) / sample_rate, theta0, omega, sample);
+    for (auto& s : sinks) s->write(sample);
+    summary.add(sample);
+    if (tty && (i & 1023) == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report > std::chrono::milliseconds(500)) {
+        std::fprintf(stderr, "\r  %5.1f %%  model time %.3f of %.3f s", 100.0 * i / n,
+                     sample.time_s, *duration);
+        last_report = now;
+      }
+    }
+  }
+  for (auto& s : sinks) s->finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (tty) std::fprintf(stderr, "\r%60s\r", "");
+  if (quiet) return 0;
+
+  std::printf("valvetrain simulate: %s\n", path.c_str());
+  std::printf("  model: %s\n", engine.layout().model_description.c_str());
+  std::printf("  %zu element(s) at %.1f r/min cam, %.4g s simulated, %lld samples at %.0f Hz\n",
+              active.size(), *rpm, summary.duration_s(), summary.samples(), sample_rate);
+  print_peak("peak contact force", summary.peak_normal_force(), 1.0, "N");
+  print_peak("peak |valve acceleration|", summary.peak_abs_valve_accel(), 1.0, "m/s^2");
+  print_peak("max film thickness", summary.max_film_thickness(), 1e6, "um");
+  print_peak("peak |drive torque|", summary.peak_drive_torque(), 1.0, "N m");
+  std::printf("  wall time %.3f s, real-time factor %.1f (simulated / wall time, with output)\n",
+              wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
+  for (const auto& o : outs) std::printf("  wrote %s\n", o.c_str());
+  return 0;
+}
+
+}  // namespace valvetrain_hil::cli

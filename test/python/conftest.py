@@ -1,0 +1,31 @@
+"""Shared fixtures: where the built tool and the sources are, and one simulated run reused by
+the output tests (so the run happens once per session)."""
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+SOURCE_DIR = pathlib.Path(os.environ.get("VT_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+VALVETRAIN = os.environ.get("VALVETRAIN_BIN", str(SOURCE_DIR / "build/devel/bin/valvetrain"))
+CONFIG = SOURCE_DIR / "config" / "engine_4cyl_diesel.yaml"
+STAMP_ORIGIN = 1700000000.0
+
+
+def run_valvetrain(*args, check=False):
+    p = subprocess.run([VALVETRAIN, *map(str, args)], capture_output=True, text=True, timeout=300)
+    if check and p.returncode != 0:
+        raise AssertionError(f"valvetrain {' '.join(map(str, args))} -> {p.returncode}\n{p.stderr}")
+    return p
+
+
+@pytest.fixture(scope="session")
+def simulated_run(tmp_path_factory):
+    """In.2 and Ex.2 at 1100 r/min for 0.1 s, written to a bag and a CSV."""
+    d = tmp_path_factory.mktemp("run")
+    bag, csv = d / "run.bag", d / "run.csv"
+    p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 1100, "--duration", 0.1,
+                       "--active", "In.2,Ex.2", "--stamp-origin", STAMP_ORIGIN,
+                       "--out", bag, "--out", csv, check=True)
+    return {"dir": d, "bag": bag, "csv": csv, "stdout": p.stdout, "duration": 0.1,
+            "sample_rate": 20000.0, "state_rate": 1000.0, "elements": ["In.2", "Ex.2"]}

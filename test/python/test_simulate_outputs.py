@@ -1,0 +1,177 @@
+"""`valvetrain simulate` outputs read back by independent readers: Debian's python rosbag,
+the `rosbags` package (pure Python, its own parser), and numpy on the CSV. Checks topics,
+types, counts, sample contiguity and stamps, provenance, and the kinematics themselves."""
+import hashlib
+import math
+import os
+
+import numpy as np
+import pytest
+import rosbag
+
+from conftest import CONFIG, STAMP_ORIGIN, run_valvetrain
+
+NS = "/valvetrain"
+STATE_TOPICS = {
+    f"{NS}/cam_state": "valvetrain_hil/CamState",
+    f"{NS}/contacts": "valvetrain_hil/CamContactArray",
+    f"{NS}/valve_train": "valvetrain_hil/ValveTrainMotionArray",
+    f"{NS}/camshaft_state": "valvetrain_hil/CamshaftState",
+}
+ELEMENT_COLUMNS = ["lift_kin_m", "tappet_disp_m", "normal_force_N", "friction_force_N",
+                   "cam_torque_Nm", "film_thickness_m", "entraining_velocity_m_s",
+                   "contact_offset_m", "pushrod_force_N", "spring_force_N", "seat_force_N",
+                   "valve_disp_m", "valve_vel_m_s", "valve_accel_mps2", "deflection_normal_m",
+                   "deflection_tangential_m", "angular_deviation_rad"]
+
+
+def read_csv(path):
+    lines = path.read_text().splitlines()
+    meta = dict(ln[2:].split(": ", 1) for ln in lines if ln.startswith("# ") and ": " in ln)
+    body = [ln for ln in lines if not ln.startswith("#")]
+    header = body[0].split(",")
+    data = np.array([[float(x) for x in ln.split(",")] for ln in body[1:]])
+    return meta, header, data
+
+
+def test_no_partial_files_left(simulated_run):
+    assert not list(simulated_run["dir"].glob("*.partial"))
+    assert "peak contact force" in simulated_run["stdout"]
+    assert "real-time factor" in simulated_run["stdout"]
+
+
+def test_bag_topics_types_and_counts(simulated_run):
+    n_samples = round(simulated_run["duration"] * simulated_run["sample_rate"]) + 1
+    batch = round(simulated_run["sample_rate"] / simulated_run["state_rate"])
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        info = bag.get_type_and_topic_info().topics
+        expected = dict(STATE_TOPICS)
+        expected[f"{NS}/metadata"] = "valvetrain_hil/SimulationMetadata"
+        for g in ("in_2", "ex_2"):
+            expected[f"{NS}/valve_acceleration/{g}"] = "valvetrain_hil/AccelerometerBatch"
+        assert {t: i.msg_type for t, i in info.items()} == expected
+        for t in STATE_TOPICS:
+            assert info[t].message_count == math.ceil(n_samples / batch)
+        assert info[f"{NS}/metadata"].message_count == 1
+
+
+def test_accelerometer_batches_are_contiguous_and_stamped(simulated_run):
+    rate = simulated_run["sample_rate"]
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        for g in ("in_2", "ex_2"):
+            expected_index = 0
+            for _, m, _ in bag.read_messages(topics=[f"{NS}/valve_acceleration/{g}"]):
+                assert m.first_sample_index == expected_index
+                assert m.sample_rate == rate and m.unit == "m/s^2" and m.channel == g
+                t = m.header.stamp.to_sec() - STAMP_ORIGIN
+                assert abs(t - m.first_sample_index / rate) < 1e-6
+                expected_index += len(m.samples)
+            assert expected_index == round(simulated_run["duration"] * rate) + 1
+
+
+def test_stamps_line_up_across_topics(simulated_run):
+    stamps = {}
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        for topic, m, _ in bag.read_messages(topics=list(STATE_TOPICS)):
+            stamps.setdefault(topic, []).append((m.header.stamp.to_nsec(), m.model_time))
+    ref = stamps[f"{NS}/cam_state"]
+    for topic, s in stamps.items():
+        assert s == ref, topic
+    for ns, t in ref:
+        assert abs(ns * 1e-9 - STAMP_ORIGIN - t) < 1e-6
+
+
+def test_metadata_carries_provenance(simulated_run):
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        (_, meta, _), = list(bag.read_messages(topics=[f"{NS}/metadata"]))
+    assert meta.config_sha256 == hashlib.sha256(CONFIG.read_bytes()).hexdigest()
+    assert meta.model == "kinematic"
+    assert list(meta.element_names) == ["In.2", "Ex.2"]
+    assert list(meta.element_graph_names) == ["in_2", "ex_2"]
+    assert meta.git_revision and meta.package_version
+    assert meta.model_time_origin == STAMP_ORIGIN
+    assert "friction_force_N" in meta.fields_not_modelled
+
+
+def test_independent_reader_rosbags_agrees(simulated_run):
+    if not os.environ.get("VT_REQUIRE_INDEPENDENT_READERS"):
+        pytest.importorskip("rosbags", reason="rosbags comes with .venv (make test)")
+    from rosbags.rosbag1 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.ROS1_NOETIC)
+    counts, accel = {}, {}
+    with Reader(simulated_run["bag"]) as reader:
+        for c in reader.connections:
+            store.register(get_types_from_msg(c.msgdef.data, c.msgtype))
+        for c, _, raw in reader.messages():
+            counts[c.topic] = counts.get(c.topic, 0) + 1
+            if "valve_acceleration" in c.topic:
+                m = store.deserialize_ros1(raw, c.msgtype)
+                accel.setdefault(m.channel, []).append(np.asarray(m.samples))
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        info = bag.get_type_and_topic_info().topics
+        assert counts == {t: i.message_count for t, i in info.items()}
+    _, header, data = read_csv(simulated_run["csv"])
+    for name, g in (("In.2", "in_2"), ("Ex.2", "ex_2")):
+        from_bag = np.concatenate(accel[g])
+        from_csv = data[:, header.index(f"{name}.valve_accel_mps2")]
+        np.testing.assert_allclose(from_bag, from_csv, rtol=1e-6, atol=1e-3)
+
+
+def test_csv_columns_are_the_documented_ones(simulated_run):
+    meta, header, data = read_csv(simulated_run["csv"])
+    expected = ["time_s", "cam_angle_rad", "cam_speed_rad_s", "drive_torque_Nm"]
+    for name in simulated_run["elements"]:
+        expected += [f"{name}.{c}" for c in ELEMENT_COLUMNS]
+    assert header == expected
+    assert data.shape == (round(simulated_run["duration"] * simulated_run["sample_rate"]) + 1, len(expected))
+    assert meta["config_sha256"] == hashlib.sha256(CONFIG.read_bytes()).hexdigest()
+    assert meta["model"] == "kinematic"
+
+
+def test_kinematics_are_consistent_by_finite_differences(simulated_run):
+    """Valve acceleration equals the second time derivative of the valve lift, and the cam
+    angle advances at the commanded speed: an independent check on the CSV alone."""
+    _, header, data = read_csv(simulated_run["csv"])
+    col = {h: data[:, i] for i, h in enumerate(header)}
+    dt = 1.0 / simulated_run["sample_rate"]
+    omega = 1100 * math.pi / 30
+    np.testing.assert_allclose(np.unwrap(col["cam_angle_rad"]), omega * col["time_s"], atol=1e-6)
+    for name in simulated_run["elements"]:
+        x, a = col[f"{name}.valve_disp_m"], col[f"{name}.valve_accel_mps2"]
+        fd = (x[2:] - 2 * x[1:-1] + x[:-2]) / dt**2
+        open_ = (x[:-2] > 1e-4) & (x[1:-1] > 1e-4) & (x[2:] > 1e-4)
+        assert open_.sum() > 100
+        err = np.abs(fd[open_] - a[1:-1][open_])
+        assert err.max() < 0.01 * np.abs(a).max(), f"{name}: {err.max()} m/s^2"
+
+
+def test_contact_force_never_negative_and_film_only_when_loaded(simulated_run):
+    _, header, data = read_csv(simulated_run["csv"])
+    col = {h: data[:, i] for i, h in enumerate(header)}
+    for name in simulated_run["elements"]:
+        f, h = col[f"{name}.normal_force_N"], col[f"{name}.film_thickness_m"]
+        assert (f >= 0).all()
+        assert np.isnan(h[f <= 10.0]).all()
+        loaded = h[f > 10.0]
+        assert np.isfinite(loaded).all() and (loaded > 0).all() and loaded.max() < 5e-6
+
+
+def test_bad_config_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CONFIG.read_text().replace("max_element_length_m: 0.02", "max_element_length_m: -1"))
+    out = tmp_path / "x.csv"
+    p = run_valvetrain("simulate", bad, "--cam-rpm", 700, "--duration", 0.01, "--out", out)
+    assert p.returncode == 2
+    assert "camshaft.max_element_length_m" in p.stderr
+    assert not list(tmp_path.glob("x.csv*"))
+
+
+def test_unknown_element_and_bad_output_name(tmp_path):
+    p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 700, "--duration", 0.01,
+                       "--active", "In.9", "--out", tmp_path / "x.csv")
+    assert p.returncode == 2 and "In.9" in p.stderr
+    p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 700, "--duration", 0.01,
+                       "--out", tmp_path / "x.txt")
+    assert p.returncode == 2 and ".bag or .csv" in p.stderr
