@@ -35,7 +35,10 @@ add_library(vt_model
   src/model/lubricant.cpp
   src/model/ehl_line_contact.cpp
   src/model/rigid_valve_train.cpp
-  src/model/kinematic_engine.cpp)
+  src/model/kinematic_engine.cpp
+  src/model/camshaft_fe.cpp
+  src/model/valve_train_element.cpp
+  src/model/engine_structure.cpp)
 target_include_directories(vt_model PUBLIC include)
 target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
 
@@ -74,7 +77,8 @@ add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- executables ---------------------------------------------------------------------------
 add_executable(valvetrain
-  src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp)
+  src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
+  src/cli/modes_command.cpp)
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 
@@ -94,9 +98,10 @@ if(CATKIN_ENABLE_TESTING)
 
   set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
-  foreach(t periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train)
+  foreach(t periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
+          camshaft_fe valve_train_element)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
-    target_link_libraries(test_${t} vt_model ${GTEST_MAIN_LIBRARIES})
+    target_link_libraries(test_${t} vt_model vt_config ${GTEST_MAIN_LIBRARIES})
     target_compile_definitions(test_${t} PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")
   endforeach()
   catkin_add_gtest(test_engine_loader test/test_engine_loader.cpp)

@@ -74,10 +74,17 @@ valve_train:
       ratio: 1.7
       pushrod_arm_m: 0.025
       mass_kg: 0.15
-      pedestal_stiffness_N_m: 2.0e7   # to be calibrated to the seed's 735 Hz overall mode
+      pedestal_stiffness_N_m: 2.99e+07   # calibrated: overall mode 735 Hz (config/README.md)
       damping_ratio: 0.04
     valve: {upper_mass_kg: 0.025, lower_mass_kg: 0.066, stem_stiffness_N_m: 8.3e7, damping_ratio: 0.04}
-    spring: {rate_N_m: 35000, mass_kg: 0.069, preload_N: 350, elements: 20, damping_ratio: 0.03}
+    spring:
+      rate_N_m: 35000
+      mass_kg: 0.069                  # whole spring
+      active_coils: 5.0               # the wave runs in the active coils only: 49 g, first
+      total_coils: 7.0                # surge 421 Hz; one dead coil each on head and retainer
+      preload_N: 350
+      elements: 20
+      damping_ratio: 0.03
     contacts:
       cam_tappet_stiffness_N_m: 3.0e8
       tappet_pushrod_stiffness_N_m: 1.5e8

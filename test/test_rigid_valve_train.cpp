@@ -17,6 +17,8 @@ ValveTrainParameters params() {
   p.valve.lower_mass_kg = 0.066;
   p.spring.rate_N_m = 35000;
   p.spring.mass_kg = 0.069;
+  p.spring.active_coils = 5;
+  p.spring.total_coils = 7;
   p.spring.preload_N = 350;
   p.lash_m = 0.35e-3;
   return p;
@@ -44,7 +46,9 @@ TEST(RigidValveTrain, InertiaForceEqualsEquivalentMassAtTheTappet) {
   const CamLift lift{3e-3, 0.0, s2, 0.0};
   const auto st = rigid_train(p, lift, omega);
   const double r = 1.7;
-  const double m_eq = 0.122 + 0.052 + 3.9e-5 / (0.025 * 0.025) + r * r * (0.091 + 0.069 / 3.0);
+  // Spring: a third of the active coils' mass (5/7 of 69 g) plus the dead coil at the retainer.
+  const double spring_eq = 0.069 * 5.0 / 7.0 / 3.0 + 0.5 * 0.069 * 2.0 / 7.0;
+  const double m_eq = 0.122 + 0.052 + 3.9e-5 / (0.025 * 0.025) + r * r * (0.091 + spring_eq);
   EXPECT_NEAR(st.required_normal_force_N, m_eq * s2 * omega * omega, 1e-9 * m_eq * s2 * omega * omega);
   EXPECT_NEAR(st.valve_accel_m_s2, r * s2 * omega * omega, 1e-9);
 }

@@ -16,6 +16,8 @@ const char* kUsage =
     "  check CONFIG             validate an engine description; exit 0, or 2 with messages\n"
     "  simulate CONFIG --cam-rpm RPM --duration S --out FILE.bag|FILE.csv [...]\n"
     "                           offline run, as fast as it goes (simulate --help)\n"
+    "  modes CONFIG [--json] [--camshaft-only] [--export-matrices DIR]\n"
+    "                           natural frequencies of the linearised system (modes --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -30,6 +32,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "check") return cli::run_check(args);
     if (command == "simulate") return cli::run_simulate(args);
+    if (command == "modes") return cli::run_modes(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

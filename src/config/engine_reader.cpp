@@ -223,6 +223,8 @@ ValveTrainParameters read_valve_train(const YAML::Node& n, const std::string& pa
   group("spring", [&](MapReader& m) {
     num(m, "rate_N_m", positive(), v.spring.rate_N_m);
     num(m, "mass_kg", positive(), v.spring.mass_kg);
+    num(m, "active_coils", positive(), v.spring.active_coils);
+    num(m, "total_coils", positive(), v.spring.total_coils);
     num(m, "preload_N", non_negative(), v.spring.preload_N);
     v.spring.elements = base ? m.integer_or("elements", 1, 400, v.spring.elements)
                              : m.integer("elements", 1, 400);
@@ -244,6 +246,7 @@ ValveTrainParameters read_valve_train(const YAML::Node& n, const std::string& pa
 void read_valve_trains(const YAML::Node& n, EngineParameters& e, Diagnostics& d,
                        SourceMarks& marks) {
   MapReader r(n, "valve_train", d);
+  if (r.has("defaults")) marks.at["valve_train.defaults"] = n["defaults"].Mark();
   const ValveTrainParameters defaults =
       read_valve_train(r.child("defaults"), r.path_of("defaults"), nullptr, d);
   e.valve_trains.assign(e.cams.size(), defaults);

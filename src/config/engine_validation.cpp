@@ -216,6 +216,20 @@ void validate_engine(const EngineParameters& e, const SourceMarks& m, Diagnostic
     }
   }
 
+  // Spring coils: the active ones are part of the total. Reported once per source (the
+  // defaults, or the override that sets it).
+  std::set<std::string> reported;
+  for (std::size_t i = 0; i < e.valve_trains.size() && i < e.cams.size(); ++i) {
+    const auto& s = e.valve_trains[i].spring;
+    if (!std::isfinite(s.active_coils + s.total_coils) || s.total_coils >= s.active_coils) continue;
+    const std::string over = "valve_train.overrides." + e.cams[i].name;
+    const std::string src = m.at.count(over) ? over : "valve_train.defaults";
+    if (!reported.insert(src).second) continue;
+    d.error(m.of(src), src + ".spring.total_coils",
+            fmt(s.total_coils) + " is below active_coils = " + fmt(s.active_coils) +
+                " (expected total coils >= active coils)");
+  }
+
   const auto& lub = e.lubricant;
   if (lub.law == ViscosityTemperatureLaw::Vogel && std::isfinite(lub.vogel_c_K)) {
     const double t_min = std::min(lub.temperature_K, lub.reference_temperature_K);

@@ -18,7 +18,8 @@ RigidTrainState rigid_train(const ValveTrainParameters& p, const CamLift& lift, 
     st.valve_velocity_m_s = ratio * lift.velocity_m_rad * omega;
     st.valve_accel_m_s2 = ratio * tappet_accel;
     st.spring_force_N = p.spring.preload_N + p.spring.rate_N_m * st.valve_lift_m +
-                        p.spring.mass_kg / 3.0 * st.valve_accel_m_s2;
+                        (p.spring.active_mass_kg() / 3.0 + p.spring.retainer_dead_mass_kg()) *
+                            st.valve_accel_m_s2;
     const double valve_mass = p.valve.upper_mass_kg + p.valve.lower_mass_kg;
     const double rocker_on_valve = st.spring_force_N + valve_mass * st.valve_accel_m_s2;
     // Moments about the pivot: F_p l_p = F_v (ratio l_p) + I (a_v / (ratio l_p)).

@@ -127,11 +127,18 @@ struct ValveParameters {
 };
 
 /// Valve spring as a distributed-parameter body (wave equation), fixed on the head,
-/// moving with the retainer.
+/// moving with the retainer. Only the active coils take part in the wave; the inactive end
+/// coils sit on the head (fixed) and under the retainer (moving with the valve), half each.
 struct SpringParameters {
   double rate_N_m = 0.0;
-  double mass_kg = 0.0;
-  double preload_N = 0.0;  ///< at the installed length (valve closed)
+  double mass_kg = 0.0;      ///< whole spring
+  double active_coils = 0.0;
+  double total_coils = 0.0;  ///< >= active_coils
+  double preload_N = 0.0;    ///< at the installed length (valve closed)
+
+  double active_mass_kg() const { return mass_kg * active_coils / total_coils; }
+  /// Mass of the inactive coils under the retainer, moving with the valve.
+  double retainer_dead_mass_kg() const { return 0.5 * (mass_kg - active_mass_kg()); }
   int elements = 0;        ///< discretisation of the wave equation
   double damping_ratio = 0.0;
 };

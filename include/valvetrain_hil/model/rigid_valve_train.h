@@ -5,7 +5,8 @@
 // (Rothbart, Cam Design Handbook, ch. 9). This is the classical first estimate of a valve
 // train, and the quasi-static limit the dynamic model must reproduce at low speed; it has
 // no vibration, no surge and no separation dynamics. The spring's inertia is lumped as a
-// third of its mass at the retainer (uniform spring, linear deflection shape).
+// third of its active coils' mass at the retainer (uniform spring, linear deflection shape), plus
+// the inactive coils under the retainer.
 #pragma once
 
 #include "valvetrain_hil/model/cam_profile.h"

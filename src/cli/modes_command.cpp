@@ -1,0 +1,161 @@
+#include "arguments.h"
+#include "commands.h"
+#include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/model/engine_structure.h"
+#include "valvetrain_hil/output/provenance.h"
+
+#include <Eigen/Sparse>
+#include <nlohmann/json.hpp>
+#include <unsupported/Eigen/SparseExtra>
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace valvetrain_hil::cli {
+
+namespace {
+
+const char* kHelp =
+    "usage: valvetrain modes CONFIG [--json] [--camshaft-only] [--export-matrices DIR]\n"
+    "                             [--active In.2,Ex.2] [--max-hz 20000]\n"
+    "Natural frequencies of the linearised system: lash taken up, contacts from cam to valve\n"
+    "closed, valve off its seat. Camshaft modes are those whose kinetic energy lies mostly in\n"
+    "the shaft, split into normal / tangential by the tappet axis; per element: the element on\n"
+    "a rigid shaft, its overall mode (tappet, pushrod, rocker and valve in phase, largest valve\n"
+    "share) and its spring's surge modes (spring alone, fixed at both ends).\n";
+
+std::vector<double> below(const std::vector<double>& f, double max_hz) {
+  std::vector<double> out;
+  for (const double x : f)
+    if (x > 1e-3 && x <= max_hz) out.push_back(x);
+  return out;
+}
+
+void save_market(const Eigen::MatrixXd& a, const std::string& path) {
+  const Eigen::SparseMatrix<double> s = a.sparseView(1e-300, 1.0);
+  if (!Eigen::saveMarket(s, path)) throw std::runtime_error("cannot write " + path);
+}
+
+std::vector<double> torsion_hz(const model::EngineParameters& e, const model::CamshaftFe& fe) {
+  Eigen::MatrixXd m = fe.torsion_mass(), k = fe.torsion_stiffness();
+  if (e.camshaft.drive.type == model::DriveType::PrescribedSpeed) {
+    m = model::remove_dofs(m, {0});
+    k = model::remove_dofs(k, {0});
+  } else {
+    m(0, 0) += e.camshaft.drive.inertia_kg_m2;
+    k(0, 0) += e.camshaft.drive.stiffness_Nm_rad;
+  }
+  return model::natural_frequencies_hz(m, k);
+}
+
+std::string list(const std::vector<double>& f, std::size_t n) {
+  std::string s;
+  for (std::size_t i = 0; i < f.size() && i < n; ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%.1f", i ? ", " : "", f[i]);
+    s += buf;
+  }
+  return s.empty() ? "-" : s;
+}
+
+}  // namespace
+
+int run_modes(const std::vector<std::string>& argv) {
+  const Arguments args(argv, {"--export-matrices", "--active", "--max-hz"},
+                       {"--json", "--camshaft-only", "--help"});
+  if (args.flag("--help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
+  const std::string path = args.positional()[0];
+  config::LoadedEngine loaded;
+  try {
+    loaded = config::load_engine_file(path);
+  } catch (const config::ConfigError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
+    return 2;
+  }
+  const auto& engine = loaded.engine;
+  const double max_hz = args.number("--max-hz", 0.0).value_or(20000.0);
+  std::vector<std::string> active = engine.active_elements;
+  if (const auto a = args.value("--active")) {
+    active.clear();
+    std::string item;
+    for (const char ch : *a + ",") {
+      if (ch != ',') { item += ch; continue; }
+      if (!item.empty()) active.push_back(item);
+      item.clear();
+    }
+  }
+  if (args.flag("--camshaft-only")) active.clear();
+  for (const auto& n : active) {
+    bool known = false;
+    for (const auto& c : engine.cams) known = known || c.name == n;
+    if (!known) throw UsageError("--active: '" + n + "' is not a cam in " + path);
+  }
+
+  const model::EngineStructure structure(engine, active);
+  const Eigen::MatrixXd k = structure.stiffness(model::EngineStructure::modal_contacts());
+  const double axis = engine.cams.empty() ? 0.0 : engine.cams.front().tappet_axis_angle_rad;
+  const auto system = model::natural_frequencies_hz(structure.mass(), k);
+  const auto bending = model::camshaft_bending_modes(structure, k, axis);
+  const auto normal = below(bending.normal_hz, max_hz);
+  const auto tangential = below(bending.tangential_hz, max_hz);
+  const auto torsion = below(torsion_hz(engine, structure.shaft()), max_hz);
+
+  nlohmann::json j;
+  j["config_file"] = path;
+  j["config_sha256"] = loaded.content_sha256;
+  j["git_revision"] = output::git_revision();
+  j["linearisation"] = "lash taken up, contacts from cam to valve closed, valve off its seat, "
+                       "shaft at rest (torsion uncoupled)";
+  j["camshaft"]["bending_normal_hz"] = normal;
+  j["camshaft"]["bending_tangential_hz"] = tangential;
+  j["camshaft"]["torsion_hz"] = torsion;
+  j["camshaft"]["node_positions_m"] = structure.shaft().node_positions_m();
+  j["system"]["frequencies_hz"] = system;
+  j["system"]["dof_count"] = structure.dof_count();
+  j["valve_trains"] = nlohmann::json::object();
+  for (const auto& el : structure.elements()) {
+    const auto em = model::element_modes(el.model);
+    auto& v = j["valve_trains"][el.name];
+    v["frequencies_hz"] = below(em.frequencies_hz, max_hz);
+    v["overall_mode_hz"] = em.overall_mode_hz;
+    v["spring_surge_hz"] = below(em.spring_surge_hz, max_hz);
+  }
+
+  if (const auto dir = args.value("--export-matrices")) {
+    ::mkdir(dir->c_str(), 0755);
+    save_market(structure.mass(), *dir + "/M.mtx");
+    save_market(k, *dir + "/K.mtx");
+    save_market(structure.shaft().torsion_mass(), *dir + "/M_torsion.mtx");
+    save_market(structure.shaft().torsion_stiffness(), *dir + "/K_torsion.mtx");
+    j["exported"] = {{"directory", *dir},
+                     {"files", {"M.mtx", "K.mtx", "M_torsion.mtx", "K_torsion.mtx"}},
+                     {"torsion_constraint", engine.camshaft.drive.type == model::DriveType::PrescribedSpeed
+                                                ? "remove DOF 0 (prescribed input angle)"
+                                                : "drive stiffness and inertia not included"}};
+  }
+
+  if (args.flag("--json")) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("valvetrain modes: %s (%d DOFs, %zu element(s) on the shaft)\n", path.c_str(),
+              structure.dof_count(), structure.elements().size());
+  std::printf("  camshaft bending, normal      [Hz]: %s\n", list(normal, 6).c_str());
+  std::printf("  camshaft bending, tangential  [Hz]: %s\n", list(tangential, 6).c_str());
+  std::printf("  camshaft torsion              [Hz]: %s\n", list(torsion, 6).c_str());
+  for (const auto& el : structure.elements()) {
+    const auto em = model::element_modes(el.model);
+    std::printf("  %-5s overall mode %7.1f Hz; modes %s; spring surge %s\n", el.name.c_str(),
+                em.overall_mode_hz, list(below(em.frequencies_hz, max_hz), 5).c_str(),
+                list(em.spring_surge_hz, 3).c_str());
+  }
+  return 0;
+}
+
+}  // namespace valvetrain_hil::cli
