@@ -22,7 +22,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES vt_model vt_config vt_output vt_analysis vt_ros
+  LIBRARIES vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
   CATKIN_DEPENDS roscpp rosbag std_msgs message_runtime
   DEPENDS EIGEN3 YAML_CPP)
 
@@ -38,7 +38,9 @@ add_library(vt_model
   src/model/kinematic_engine.cpp
   src/model/camshaft_fe.cpp
   src/model/valve_train_element.cpp
-  src/model/engine_structure.cpp)
+  src/model/engine_structure.cpp
+  src/model/speed_profile.cpp
+  src/model/reference_model.cpp)
 target_include_directories(vt_model PUBLIC include)
 target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
 
@@ -51,6 +53,19 @@ add_library(vt_config
   src/config/engine_loader.cpp)
 target_include_directories(vt_config PUBLIC include)
 target_link_libraries(vt_config PUBLIC vt_model PRIVATE yaml-cpp OpenSSL::Crypto)
+
+# --- integration: SUNDIALS CVODE / ARKODE with KLU ---------------------------------------
+find_package(SUNDIALS 6 REQUIRED)
+add_library(vt_solver src/solver/integrator.cpp)
+target_include_directories(vt_solver PUBLIC include)
+target_link_libraries(vt_solver PUBLIC vt_model
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::sunlinsolklu_shared
+          SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared)
+
+# --- runtime: model runs independent of ROS ----------------------------------------------
+add_library(vt_runtime src/runtime/simulation.cpp)
+target_include_directories(vt_runtime PUBLIC include)
+target_link_libraries(vt_runtime PUBLIC vt_model vt_solver)
 
 # --- analysis ---------------------------------------------------------------------------
 add_library(vt_analysis src/analysis/run_summary.cpp)
@@ -79,10 +94,10 @@ add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp)
-target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_ros)
+target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 
-install(TARGETS valvetrain vt_model vt_config vt_output vt_analysis vt_ros
+install(TARGETS valvetrain vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -107,6 +122,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_engine_loader test/test_engine_loader.cpp)
   target_link_libraries(test_engine_loader vt_config yaml-cpp ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_engine_loader PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")
+  catkin_add_gtest(test_reference_model test/test_reference_model.cpp)
+  target_link_libraries(test_reference_model vt_config vt_solver ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_reference_model PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_csv_sink test/test_csv_sink.cpp)
   target_link_libraries(test_csv_sink vt_output ${GTEST_MAIN_LIBRARIES})
 

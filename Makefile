@@ -24,7 +24,7 @@ build: deps
 demo: build
 	@mkdir -p out
 	@$(SETUP) && $(VALVETRAIN) simulate config/engine_4cyl_diesel.yaml --cam-rpm 1100 \
-	  --duration 0.5 --out out/demo.bag --out out/demo.csv
+	  --duration 0.0546 --out out/demo.bag --out out/demo.csv
 	@/usr/bin/python3 scripts/plot_run.py out/demo.csv out/demo.png
 
 # Every result file that must appear: one per gtest source, the Python suite, the layer rule.

@@ -76,6 +76,7 @@ valve_train:
       mass_kg: 0.15
       pedestal_stiffness_N_m: 2.99e+07   # calibrated: overall mode 735 Hz (config/README.md)
       damping_ratio: 0.04
+      return_preload_N: 10.0          # rocker spring: keeps the chain together over the lash
     valve: {upper_mass_kg: 0.025, lower_mass_kg: 0.066, stem_stiffness_N_m: 8.3e7, damping_ratio: 0.04}
     spring:
       rate_N_m: 35000

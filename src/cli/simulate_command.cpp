@@ -2,7 +2,7 @@
 #include "commands.h"
 #include "valvetrain_hil/analysis/run_summary.h"
 #include "valvetrain_hil/config/engine_loader.h"
-#include "valvetrain_hil/model/kinematic_engine.h"
+#include "valvetrain_hil/runtime/simulation.h"
 #include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/ros/bag_sink.h"
 
@@ -29,7 +29,11 @@ const char* kHelp =
     "                         must divide the sample rate)\n"
     "  --active In.2,Ex.2     elements to drive (default: the config's active_elements)\n"
     "  --start-angle-rad A    cam angle at t = 0 (default 0: cylinder 1 firing TDC)\n"
-    "  --model NAME           kinematic (the only model of this version)\n"
+    "  --model NAME           reference (default: the full model, CVODE) or kinematic\n"
+    "                         (rigid shaft and trains, closed form)\n"
+    "  --integrator NAME      cvode-bdf (default), cvode-adams, erk-fixed\n"
+    "  --rtol X               relative tolerance (default 1e-6)\n"
+    "  --fixed-step S         step of erk-fixed [s] (default 1e-6)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
     "  --quiet                no progress, no summary\n";
@@ -67,7 +71,8 @@ int run_simulate(const std::vector<std::string>& argv) {
   const Arguments args(argv,
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
-                        "--stamp-origin", "--speed-profile"},
+                        "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
+                        "--fixed-step"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -87,10 +92,16 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
     throw UsageError("--state-rate " + std::to_string(state_rate) +
                      " must divide --sample-rate " + std::to_string(sample_rate));
-  const std::string model_name = args.value("--model").value_or("kinematic");
-  if (model_name != "kinematic")
-    throw UsageError("--model '" + model_name + "' is not available in this version "
-                     "(expected: kinematic)");
+  runtime::ModelKind kind;
+  solver::Settings settings;
+  try {
+    kind = runtime::model_from_name(args.value("--model").value_or("reference"));
+    settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  settings.relative_tolerance = args.number("--rtol", 0.0).value_or(1e-6);
+  settings.fixed_step_s = args.number("--fixed-step", 0.0).value_or(1e-6);
   const auto outs = args.values("--out");
   if (outs.empty()) throw UsageError("--out FILE.bag or FILE.csv is required");
   for (const auto& o : outs)
@@ -116,9 +127,17 @@ int run_simulate(const std::vector<std::string>& argv) {
     }
   }
 
-  const model::KinematicEngine engine(loaded.engine, active);
   const double omega = *rpm * M_PI / 30.0;
   const double theta0 = args.number("--start-angle-rad", -INFINITY).value_or(0.0);
+  std::unique_ptr<runtime::Simulation> sim;
+  try {
+    sim = runtime::make_simulation(kind, loaded.engine, active,
+                                   model::SpeedProfile::constant(omega, theta0), settings);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "valvetrain simulate: cannot start the model: %s\n", e.what());
+    return 2;
+  }
+  const model::OutputLayout& layout = sim->layout();
 
   output::Provenance prov;
   prov.package_version = output::package_version();
@@ -126,12 +145,14 @@ int run_simulate(const std::vector<std::string>& argv) {
   prov.config_file = path;
   prov.config_sha256 = loaded.content_sha256;
   prov.engine_name = loaded.engine.name;
-  prov.model = engine.layout().model_name;
-  prov.model_description = engine.layout().model_description;
+  prov.model = layout.model_name;
+  prov.model_description = layout.model_description;
   prov.sample_rate_hz = sample_rate;
+  prov.integrator = sim->integrator_name();
+  prov.relative_tolerance = sim->relative_tolerance();
   prov.model_time_origin_s = args.number("--stamp-origin", 0.0).value_or(std::floor(now_s()));
-  prov.element_names = engine.layout().element_names;
-  prov.fields_not_modelled = engine.layout().fields_not_modelled;
+  prov.element_names = layout.element_names;
+  prov.fields_not_modelled = layout.fields_not_modelled;
 
   std::vector<std::unique_ptr<output::SampleSink>> sinks;
   const std::string ns = args.value("--namespace").value_or("/valvetrain");
@@ -141,17 +162,24 @@ int run_simulate(const std::vector<std::string>& argv) {
     else
       sinks.push_back(std::make_unique<output::CsvSink>(o));
   }
-  for (auto& s : sinks) s->begin(engine.layout(), prov);
+  for (auto& s : sinks) s->begin(layout, prov);
 
   const bool quiet = args.flag("--quiet");
   const bool tty = isatty(STDERR_FILENO) && !quiet;
   const long long n = static_cast<long long>(std::llround(*duration * sample_rate)) + 1;
-  analysis::RunSummary summary(engine.layout().element_names);
+  analysis::RunSummary summary(layout.element_names);
   model::Sample sample;
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_report = wall0;
   for (long long i = 0; i < n; ++i) {
-    engine.sample(static_cast<double>(i) / sample_rate, theta0, omega, sample);
+    try {
+      sim->sample_at(static_cast<double>(i) / sample_rate, sample);
+    } catch (const solver::SolverError& e) {
+      if (tty) std::fprintf(stderr, "\n");
+      std::fprintf(stderr, "valvetrain simulate: %s (cam angle %.2f deg); nothing was written\n",
+                   e.what(), std::fmod(theta0 + omega * e.time_s(), 2 * M_PI) * 180.0 / M_PI);
+      return 2;
+    }
     for (auto& s : sinks) s->write(sample);
     summary.add(sample);
     if (tty && (i & 1023) == 0) {
@@ -169,15 +197,23 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (quiet) return 0;
 
   std::printf("valvetrain simulate: %s\n", path.c_str());
-  std::printf("  model: %s\n", engine.layout().model_description.c_str());
+  std::printf("  model: %s\n", layout.model_description.c_str());
   std::printf("  %zu element(s) at %.1f r/min cam, %.4g s simulated, %lld samples at %.0f Hz\n",
               active.size(), *rpm, summary.duration_s(), summary.samples(), sample_rate);
   print_peak("peak contact force", summary.peak_normal_force(), 1.0, "N");
   print_peak("peak |valve acceleration|", summary.peak_abs_valve_accel(), 1.0, "m/s^2");
   print_peak("max film thickness", summary.max_film_thickness(), 1e6, "um");
   print_peak("peak |drive torque|", summary.peak_drive_torque(), 1.0, "N m");
-  std::printf("  wall time %.3f s, real-time factor %.1f (simulated / wall time, with output)\n",
+  std::printf("  wall time %.3f s, real-time factor %.3g (simulated / wall time, with output)\n",
               wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
+  if (sim->integrator_name() != "none") {
+    const auto st = sim->statistics();
+    std::printf("  solver %s, rtol %g: %ld steps, %ld RHS, %ld Jacobians, %ld linear set-ups, "
+                "%ld nonlinear / %ld error-test failures\n",
+                sim->integrator_name().c_str(), sim->relative_tolerance(), st.steps,
+                st.rhs_evaluations, st.jacobian_evaluations, st.linear_setups,
+                st.nonlinear_failures, st.error_test_failures);
+  }
   for (const auto& o : outs) std::printf("  wrote %s\n", o.c_str());
   return 0;
 }

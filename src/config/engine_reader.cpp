@@ -213,6 +213,7 @@ ValveTrainParameters read_valve_train(const YAML::Node& n, const std::string& pa
     num(m, "mass_kg", positive(), v.rocker.mass_kg);
     num(m, "pedestal_stiffness_N_m", positive(), v.rocker.pedestal_stiffness_N_m);
     num(m, "damping_ratio", damping_ratio(), v.rocker.damping_ratio);
+    num(m, "return_preload_N", non_negative(), v.rocker.return_preload_N);
   });
   group("valve", [&](MapReader& m) {
     num(m, "upper_mass_kg", positive(), v.valve.upper_mass_kg);

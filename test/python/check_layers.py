@@ -54,6 +54,7 @@ def main():
             ET.SubElement(case, "failure", message="\n".join(found))
             print("\n".join(found))
     suite.set("tests", str(len(FORBIDDEN)))
+    suite.set("errors", "0")
     suite.set("failures", str(sum(1 for c in suite if c.find("failure") is not None)))
     if a.junit:
         pathlib.Path(a.junit).parent.mkdir(parents=True, exist_ok=True)

@@ -19,13 +19,25 @@ def run_valvetrain(*args, check=False):
     return p
 
 
+def _run(tmp_path_factory, model, duration):
+    d = tmp_path_factory.mktemp(model)
+    bag, csv = d / "run.bag", d / "run.csv"
+    p = run_valvetrain("simulate", CONFIG, "--model", model, "--cam-rpm", 1100, "--duration",
+                       duration, "--active", "In.2,Ex.2", "--stamp-origin", STAMP_ORIGIN,
+                       "--out", bag, "--out", csv, check=True)
+    return {"dir": d, "bag": bag, "csv": csv, "stdout": p.stdout, "duration": duration,
+            "sample_rate": 20000.0, "state_rate": 1000.0, "elements": ["In.2", "Ex.2"],
+            "model": model}
+
+
 @pytest.fixture(scope="session")
 def simulated_run(tmp_path_factory):
-    """In.2 and Ex.2 at 1100 r/min for 0.1 s, written to a bag and a CSV."""
-    d = tmp_path_factory.mktemp("run")
-    bag, csv = d / "run.bag", d / "run.csv"
-    p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 1100, "--duration", 0.1,
-                       "--active", "In.2,Ex.2", "--stamp-origin", STAMP_ORIGIN,
-                       "--out", bag, "--out", csv, check=True)
-    return {"dir": d, "bag": bag, "csv": csv, "stdout": p.stdout, "duration": 0.1,
-            "sample_rate": 20000.0, "state_rate": 1000.0, "elements": ["In.2", "Ex.2"]}
+    """The reference model (the default): In.2 and Ex.2 at 1100 r/min over the In.2 event
+    (0.06 s), written to a bag and a CSV."""
+    return _run(tmp_path_factory, "reference", 0.06)
+
+
+@pytest.fixture(scope="session")
+def kinematic_run(tmp_path_factory):
+    """The kinematic model, same scenario over 0.1 s."""
+    return _run(tmp_path_factory, "kinematic", 0.1)

@@ -85,12 +85,13 @@ def test_metadata_carries_provenance(simulated_run):
     with rosbag.Bag(str(simulated_run["bag"])) as bag:
         (_, meta, _), = list(bag.read_messages(topics=[f"{NS}/metadata"]))
     assert meta.config_sha256 == hashlib.sha256(CONFIG.read_bytes()).hexdigest()
-    assert meta.model == "kinematic"
+    assert meta.model == "reference"
+    assert meta.integrator == "cvode-bdf" and meta.relative_tolerance == 1e-6
     assert list(meta.element_names) == ["In.2", "Ex.2"]
     assert list(meta.element_graph_names) == ["in_2", "ex_2"]
     assert meta.git_revision and meta.package_version
     assert meta.model_time_origin == STAMP_ORIGIN
-    assert "friction_force_N" in meta.fields_not_modelled
+    assert list(meta.fields_not_modelled) == []
 
 
 def test_independent_reader_rosbags_agrees(simulated_run):
@@ -127,12 +128,27 @@ def test_csv_columns_are_the_documented_ones(simulated_run):
     assert header == expected
     assert data.shape == (round(simulated_run["duration"] * simulated_run["sample_rate"]) + 1, len(expected))
     assert meta["config_sha256"] == hashlib.sha256(CONFIG.read_bytes()).hexdigest()
-    assert meta["model"] == "kinematic"
+    assert meta["model"] == "reference"
 
 
-def test_kinematics_are_consistent_by_finite_differences(simulated_run):
+def test_camshaft_state_has_every_node(simulated_run):
+    with rosbag.Bag(str(simulated_run["bag"])) as bag:
+        _, m, _ = next(bag.read_messages(topics=[f"{NS}/camshaft_state"]))
+    n = len(m.node_position)
+    assert n > 20 and len(m.deflection_y) == len(m.deflection_z) == len(m.angular_deviation) == n
+    assert m.node_position[0] == 0.0 and abs(m.node_position[-1] - 0.55) < 1e-12
+
+
+def test_kinematic_model_metadata_says_what_is_missing(kinematic_run):
+    with rosbag.Bag(str(kinematic_run["bag"])) as bag:
+        (_, meta, _), = list(bag.read_messages(topics=[f"{NS}/metadata"]))
+    assert meta.model == "kinematic" and "friction_force_N" in meta.fields_not_modelled
+
+
+def test_kinematics_are_consistent_by_finite_differences(kinematic_run):
     """Valve acceleration equals the second time derivative of the valve lift, and the cam
     angle advances at the commanded speed: an independent check on the CSV alone."""
+    simulated_run = kinematic_run
     _, header, data = read_csv(simulated_run["csv"])
     col = {h: data[:, i] for i, h in enumerate(header)}
     dt = 1.0 / simulated_run["sample_rate"]
@@ -153,8 +169,10 @@ def test_contact_force_never_negative_and_film_only_when_loaded(simulated_run):
     for name in simulated_run["elements"]:
         f, h = col[f"{name}.normal_force_N"], col[f"{name}.film_thickness_m"]
         assert (f >= 0).all()
-        assert np.isnan(h[f <= 10.0]).all()
-        loaded = h[f > 10.0]
+        floor = 50.0  # ReferenceModel::kFilmLoadFloor_N
+        assert np.isnan(h[f <= floor]).all()
+        loaded = h[f > floor]
+        assert loaded.size > 100
         assert np.isfinite(loaded).all() and (loaded > 0).all() and loaded.max() < 5e-6
 
 

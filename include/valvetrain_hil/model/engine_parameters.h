@@ -115,6 +115,9 @@ struct RockerParameters {
   double mass_kg = 0.0;                ///< mass carried by the pedestal spring
   double pedestal_stiffness_N_m = 0.0;
   double damping_ratio = 0.0;
+  /// Force of the rocker's return spring at the pushrod cup: holds rocker, pushrod and tappet
+  /// together while the lash is open (0: they float).
+  double return_preload_N = 0.0;
 };
 
 /// Valve as a 2-DOF subsystem: the upper mass (tip, keepers, retainer) and the lower mass

@@ -1,0 +1,24 @@
+// A first-order ODE system y' = f(t, y) with a sparse Jacobian: what the physics layer hands
+// to an integrator (src/solver) without knowing which one.
+#pragma once
+
+#include <vector>
+
+namespace valvetrain_hil::model {
+
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual int size() const = 0;
+  /// f(t, y) into ydot. Returns false where f is undefined (NaN met), with a reason.
+  virtual bool rhs(double t, const double* y, double* ydot) = 0;
+  /// Sparsity of df/dy in compressed-column form (fixed for the run).
+  virtual const std::vector<int>& jacobian_column_starts() const = 0;
+  virtual const std::vector<int>& jacobian_row_indices() const = 0;
+  /// Values of df/dy in the order of the pattern.
+  virtual bool jacobian(double t, const double* y, double* values) = 0;
+  /// Absolute tolerance per component, scaled to the component's natural size.
+  virtual std::vector<double> absolute_tolerances(double relative_tolerance) const = 0;
+};
+
+}  // namespace valvetrain_hil::model

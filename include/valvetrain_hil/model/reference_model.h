@@ -1,0 +1,96 @@
+// The reference model: the seed's model at full fidelity as a first-order ODE system.
+//
+// Flexible camshaft (camshaft_fe.h, HRZ-lumped mass so that the mass matrix is diagonal) in
+// bending (planes y, z) and torsion, the torsion DOFs being deviations from the rigid input
+// angle; every active valve-train element (valve_train_element.h) on its cam node; the
+// cam-tappet EHL contact (cam_tappet_contact.h) couples them through the shaft's deflection
+// along the tappet axis and its angular deviation at the cam; chain contacts follow the smooth
+// unilateral law (contact_law.h). State y = [q | q' | film per element], with
+// q = [bending y (2 per node) | bending z | torsion | elements]. The Jacobian is exact: the
+// linear structure's K and C, the contact laws' slopes, and the cam contact differentiated by
+// forward-mode automatic differentiation.
+//
+// Constant forces: the spring preload on the valve's upper mass (closing) and the rocker's
+// return preload at the pushrod cup (holds tappet, pushrod and rocker together while the
+// lash is open). Gravity is neglected.
+#pragma once
+
+#include "valvetrain_hil/model/cam_profile.h"
+#include "valvetrain_hil/model/cam_tappet_contact.h"
+#include "valvetrain_hil/model/engine_parameters.h"
+#include "valvetrain_hil/model/engine_structure.h"
+#include "valvetrain_hil/model/ode_system.h"
+#include "valvetrain_hil/model/simulation_output.h"
+#include "valvetrain_hil/model/speed_profile.h"
+
+#include <Eigen/Sparse>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace valvetrain_hil::model {
+
+class ReferenceModel : public OdeSystem {
+ public:
+  /// Normal forces at or below this count as an unloaded contact (film reported NaN): above
+  /// the rocker return preload that holds the tappet on the base circle.
+  static constexpr double kFilmLoadFloor_N = 50.0;
+
+  ReferenceModel(const EngineParameters& engine, const std::vector<std::string>& active,
+                 SpeedProfile speed);
+  ~ReferenceModel() override;
+  ReferenceModel(const ReferenceModel&) = delete;
+  ReferenceModel& operator=(const ReferenceModel&) = delete;
+
+  int size() const override { return 2 * nq_ + ne_; }
+  bool rhs(double t, const double* y, double* ydot) override;
+  const std::vector<int>& jacobian_column_starts() const override { return col_starts_; }
+  const std::vector<int>& jacobian_row_indices() const override { return row_indices_; }
+  bool jacobian(double t, const double* y, double* values) override;
+  std::vector<double> absolute_tolerances(double relative_tolerance) const override;
+
+  /// Quasi-static state at t0: static equilibrium under preloads and cam lifts (Newton on the
+  /// force balance), velocities from the equilibrium's rate of change, films at steady state.
+  /// @throws std::runtime_error if the equilibrium does not converge
+  std::vector<double> initial_state(double t0) const;
+
+  /// Outputs at t from the state and its derivative.
+  void output(double t, const double* y, const double* ydot, Sample& out) const;
+  const OutputLayout& layout() const { return layout_; }
+  const SpeedProfile& speed() const { return speed_; }
+
+  /// "In.2 tappet velocity", "shaft node 7 bending y": for error messages.
+  std::string describe_state(int index) const;
+  int position_count() const { return nq_; }
+
+  /// Total mechanical energy at t (kinetic + elastic + potential of the constant preloads),
+  /// for checks: conserved when the shaft stands still and damping and friction are off.
+  double energy(double t, const double* y) const;
+
+ private:
+  struct Element;
+  struct JacobianSink;
+  void forces(double t, const double* y, double* f, double* film_rate, JacobianSink* jac) const;
+  int torsion_index(int node) const;  ///< q index of a node's torsion DOF, -1 if prescribed
+  std::vector<double> steady_films(double t, const double* y) const;
+  int q_of_structure_dof(int d) const { return d < 4 * nodes_ ? d : d + nt_; }
+
+  EngineStructure structure_;
+  SpeedProfile speed_;
+  std::vector<Element> elements_;
+  std::vector<CamProfile> profiles_;
+  int nodes_ = 0, nt_ = 0, nq_ = 0, ne_ = 0;
+  bool prescribed_drive_ = true;
+  DriveEnd drive_;
+  Eigen::VectorXd mass_;                 // diagonal, per q
+  Eigen::SparseMatrix<double> k_, c_;    // linear structure in q space
+  Eigen::VectorXd constant_force_;
+  Eigen::VectorXd torsion_mass_;         // per torsion node (all nodes)
+  Eigen::MatrixXd torsion_k_row0_, torsion_c_row0_;  // reaction at the input node
+  std::vector<int> col_starts_, row_indices_;
+  Eigen::SparseMatrix<double> jac_pattern_;
+  OutputLayout layout_;
+};
+
+}  // namespace valvetrain_hil::model

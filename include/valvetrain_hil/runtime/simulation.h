@@ -1,0 +1,40 @@
+// A model run sample by sample, whichever model it is: what the CLI, the node and the CAN
+// entry point drive. The reference model is integrated by the solver layer; the kinematic
+// model is evaluated in closed form.
+#pragma once
+
+#include "valvetrain_hil/model/engine_parameters.h"
+#include "valvetrain_hil/model/simulation_output.h"
+#include "valvetrain_hil/model/speed_profile.h"
+#include "valvetrain_hil/solver/integrator.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace valvetrain_hil::runtime {
+
+enum class ModelKind { Kinematic, Reference };
+
+/// "kinematic", "reference"; throws std::invalid_argument naming the choices.
+ModelKind model_from_name(const std::string& name);
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  virtual const model::OutputLayout& layout() const = 0;
+  /// Advances to model time t (>= the previous call's) and fills the sample there.
+  /// @throws solver::SolverError on integration failure
+  virtual void sample_at(double t, model::Sample& out) = 0;
+  /// Solver statistics (zeros for closed-form models).
+  virtual solver::Statistics statistics() const { return {}; }
+  virtual std::string integrator_name() const { return "none"; }
+  virtual double relative_tolerance() const { return 0.0; }
+};
+
+std::unique_ptr<Simulation> make_simulation(ModelKind kind, const model::EngineParameters& engine,
+                                            const std::vector<std::string>& active,
+                                            const model::SpeedProfile& speed,
+                                            const solver::Settings& settings);
+
+}  // namespace valvetrain_hil::runtime

@@ -1,0 +1,558 @@
+#include "valvetrain_hil/model/reference_model.h"
+
+#include "valvetrain_hil/model/ehl_line_contact.h"
+#include "valvetrain_hil/model/lubricant.h"
+#include "valvetrain_hil/model/phasing.h"
+
+#include <Eigen/SparseLU>
+#include <unsupported/Eigen/AutoDiff>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace valvetrain_hil::model {
+
+namespace {
+using Ad = Eigen::AutoDiffScalar<Eigen::Matrix<double, 7, 1>>;
+enum LocalVar { kPhi = 0, kPhiRate, kWn, kWnRate, kXt, kXtRate, kFilm };
+
+/// Elastic energy stored in a smooth contact at compression d (integral of the law's elastic part).
+double contact_energy(const ContactLaw& law, double d) {
+  const double w = law.width_m, k = law.stiffness_N_m;
+  if (d <= -w) return 0.0;
+  if (d < w) return k * std::pow(d + w, 3) / (12.0 * w);
+  return 0.5 * k * d * d + k * w * w / 6.0;
+}
+}  // namespace
+
+struct ReferenceModel::Element {
+  std::string name;
+  int offset = 0;  // q index of the element's DOF 0
+  int node = 0;
+  double cos_a = 1.0, sin_a = 0.0;
+  int tors = -1;  // q index of the cam node's torsion DOF, -1 if prescribed
+  const CamProfile* profile = nullptr;
+  double lobe_centre_rad = 0.0;
+  double base_circle_radius_m = 0.0;
+  CamTappetParameters cam;
+  struct Contact {
+    ContactLaw law;
+    double gap = 0.0;
+    std::vector<std::pair<int, double>> a;  // q-space coefficients
+  };
+  std::vector<Contact> chain;  // tappet-pushrod, pushrod-rocker, rocker-valve, valve seat
+  const ValveTrainElement* model = nullptr;
+  ValveTrainParameters params;
+};
+
+struct ReferenceModel::JacobianSink {
+  std::vector<std::pair<int, int>>* pattern = nullptr;
+  Eigen::SparseMatrix<double>* values = nullptr;
+  const Eigen::VectorXd* mass = nullptr;
+  int nq = 0;
+  void add(int row, int col, double v) {
+    if (pattern)
+      pattern->push_back({row, col});
+    else
+      values->coeffRef(row, col) += v;
+  }
+  /// d(force_i)/d(y_col): goes to the velocity row of DOF i, divided by its mass.
+  void force(int i, int col, double v) { add(nq + i, col, pattern ? 0.0 : v / (*mass)[i]); }
+};
+
+ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std::string>& active,
+                               SpeedProfile speed)
+    : structure_(e, active, MassMatrix::Lumped), speed_(std::move(speed)), drive_(e.camshaft.drive) {
+  const CamshaftFe& fe = structure_.shaft();
+  nodes_ = fe.node_count();
+  prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
+  nt_ = prescribed_drive_ ? nodes_ - 1 : nodes_;
+  const int ns = structure_.dof_count();  // bending + elements
+  nq_ = ns + nt_;
+  ne_ = static_cast<int>(structure_.elements().size());
+
+  // Linear structure in q space: bending + elements from EngineStructure (no unilateral
+  // contact), torsion from the FE shaft.
+  const Eigen::MatrixXd ks = structure_.stiffness({}), cs = structure_.damping({});
+  std::vector<Eigen::Triplet<double>> kt, ct;
+  for (int r = 0; r < ns; ++r)
+    for (int c = 0; c < ns; ++c) {
+      if (ks(r, c) != 0.0) kt.emplace_back(q_of_structure_dof(r), q_of_structure_dof(c), ks(r, c));
+      if (cs(r, c) != 0.0) ct.emplace_back(q_of_structure_dof(r), q_of_structure_dof(c), cs(r, c));
+    }
+  const Eigen::MatrixXd tk = fe.torsion_stiffness(), tc = fe.torsion_damping();
+  for (int r = 0; r < nodes_; ++r)
+    for (int c = 0; c < nodes_; ++c) {
+      const int qr = torsion_index(r), qc = torsion_index(c);
+      if (qr < 0 || qc < 0) continue;
+      if (tk(r, c) != 0.0) kt.emplace_back(qr, qc, tk(r, c));
+      if (tc(r, c) != 0.0) ct.emplace_back(qr, qc, tc(r, c));
+    }
+  if (!prescribed_drive_) {
+    kt.emplace_back(torsion_index(0), torsion_index(0), drive_.stiffness_Nm_rad);
+    ct.emplace_back(torsion_index(0), torsion_index(0), drive_.damping_Nms_rad);
+  }
+  k_.resize(nq_, nq_);
+  c_.resize(nq_, nq_);
+  k_.setFromTriplets(kt.begin(), kt.end());
+  c_.setFromTriplets(ct.begin(), ct.end());
+  torsion_k_row0_ = tk.row(0);
+  torsion_c_row0_ = tc.row(0);
+
+  mass_ = Eigen::VectorXd::Zero(nq_);
+  for (int d = 0; d < ns; ++d) mass_[q_of_structure_dof(d)] = structure_.mass()(d, d);
+  torsion_mass_ = fe.torsion_mass().diagonal();
+  if (!prescribed_drive_) torsion_mass_[0] += drive_.inertia_kg_m2;
+  for (int n = 0; n < nodes_; ++n)
+    if (torsion_index(n) >= 0) mass_[torsion_index(n)] = torsion_mass_[n];
+
+  // Cam profiles and contact parameters shared by the elements.
+  std::map<std::string, int> profile_index;
+  profiles_.reserve(e.profiles.size());
+  for (const auto& [name, table] : e.profiles) {
+    profile_index[name] = static_cast<int>(profiles_.size());
+    profiles_.emplace_back(table);
+  }
+  const double e_red = reduced_modulus(e.surfaces.cam_youngs_modulus_Pa, e.surfaces.cam_poisson_ratio,
+                                       e.surfaces.tappet_youngs_modulus_Pa, e.surfaces.tappet_poisson_ratio);
+  const double eta0 = viscosity_at(e.lubricant, e.lubricant.temperature_K);
+
+  constant_force_ = Eigen::VectorXd::Zero(nq_);
+  elements_.resize(static_cast<std::size_t>(ne_));
+  for (int i = 0; i < ne_; ++i) {
+    const auto& se = structure_.elements()[static_cast<std::size_t>(i)];
+    const CamParameters& cam = e.cams[static_cast<std::size_t>(se.cam_index)];
+    Element& el = elements_[static_cast<std::size_t>(i)];
+    el.name = se.name;
+    el.offset = q_of_structure_dof(se.offset);
+    el.node = se.shaft_node;
+    el.cos_a = std::cos(se.tappet_axis_angle_rad);
+    el.sin_a = std::sin(se.tappet_axis_angle_rad);
+    el.tors = torsion_index(se.shaft_node);
+    el.profile = &profiles_[static_cast<std::size_t>(profile_index.at(cam.profile))];
+    el.lobe_centre_rad = cam.lobe_centre_cam_angle_rad;
+    el.base_circle_radius_m = cam.base_circle_radius_m;
+    el.model = &se.model;
+    el.params = se.model.parameters();
+    const auto& conns = se.model.connections();
+    const double f0 = el.params.spring.preload_N, ratio = el.params.rocker.ratio;
+    const auto& ct_conn = conns[ValveTrainElement::kCamTappet];
+    el.cam.law = ContactLaw::make(ct_conn.stiffness, ct_conn.damping, f0 * ratio);
+    el.cam.base_circle_radius_m = cam.base_circle_radius_m;
+    el.cam.length_m = cam.width_m;
+    el.cam.reduced_modulus_Pa = e_red;
+    el.cam.viscosity_Pa_s = eta0;
+    el.cam.pressure_viscosity_1_Pa = e.lubricant.pressure_viscosity_1_Pa;
+    el.cam.limiting_shear_stress_Pa = e.lubricant.limiting_shear_stress_Pa;
+    el.cam.roughness_m = e.surfaces.composite_roughness_m;
+    el.cam.boundary_friction = e.surfaces.boundary_friction_coefficient;
+    el.cam.eta_beta_sigma = e.surfaces.asperity_eta_beta_sigma;
+    el.cam.sigma_over_beta = e.surfaces.asperity_sigma_over_beta;
+    const std::pair<int, double> refs[] = {{ValveTrainElement::kTappetPushrod, f0 * ratio},
+                                           {ValveTrainElement::kPushrodRocker, f0 * ratio},
+                                           {ValveTrainElement::kRockerValve, f0},
+                                           {ValveTrainElement::kValveSeat, f0}};
+    for (const auto& [ci, ref] : refs) {
+      const auto& c = conns[static_cast<std::size_t>(ci)];
+      Element::Contact k;
+      k.law = ContactLaw::make(c.stiffness, c.damping, ref);
+      k.gap = c.gap;
+      for (const auto& [j, aj] : c.a) k.a.push_back({el.offset + j, aj});
+      el.chain.push_back(k);
+    }
+    constant_force_[el.offset + ValveTrainElement::kValveUpper] -= f0;
+    constant_force_[el.offset + ValveTrainElement::kRockerAngle] -=
+        el.params.rocker.return_preload_N * el.params.rocker.pushrod_arm_m;
+    layout_.element_names.push_back(el.name);
+  }
+  layout_.model_name = "reference";
+  layout_.model_description =
+      "reference: flexible camshaft (FE bending in two planes and torsion), lumped valve "
+      "trains with unilateral contacts and a distributed spring, EHL cam-tappet contact with "
+      "squeeze film and Greenwood-Tripp friction";
+  layout_.node_positions_m = fe.node_positions_m();
+
+  // Jacobian pattern: one pass of the evaluator in pattern mode.
+  std::vector<std::pair<int, int>> entries;
+  for (int i = 0; i < nq_; ++i) entries.push_back({i, nq_ + i});
+  // Every diagonal entry is in the pattern (zero where f_i does not depend on y_i): CVODE forms
+  // I - gamma J in place, and SUNMatScaleAddI_Sparse rebuilds the whole matrix when a diagonal
+  // entry is missing (measured: 80 % of the run time).
+  for (int i = 0; i < size(); ++i) entries.push_back({i, i});
+  JacobianSink sink;
+  sink.pattern = &entries;
+  sink.nq = nq_;
+  std::vector<double> y(static_cast<std::size_t>(size()), 0.0), f(static_cast<std::size_t>(nq_)),
+      h(static_cast<std::size_t>(ne_));
+  for (int i = 0; i < ne_; ++i) y[static_cast<std::size_t>(2 * nq_ + i)] = 1e-6;
+  forces(0.0, y.data(), f.data(), h.data(), &sink);
+  std::vector<Eigen::Triplet<double>> pt;
+  for (const auto& [r, c] : entries) pt.emplace_back(r, c, 0.0);
+  jac_pattern_.resize(size(), size());
+  jac_pattern_.setFromTriplets(pt.begin(), pt.end());
+  jac_pattern_.makeCompressed();
+  col_starts_.assign(jac_pattern_.outerIndexPtr(), jac_pattern_.outerIndexPtr() + size() + 1);
+  row_indices_.assign(jac_pattern_.innerIndexPtr(), jac_pattern_.innerIndexPtr() + jac_pattern_.nonZeros());
+}
+
+ReferenceModel::~ReferenceModel() = default;
+
+int ReferenceModel::torsion_index(int node) const {
+  const int base = 4 * nodes_;
+  if (prescribed_drive_) return node == 0 ? -1 : base + node - 1;
+  return base + node;
+}
+
+void ReferenceModel::forces(double t, const double* y, double* f, double* film_rate,
+                            JacobianSink* jac) const {
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* film = y + 2 * nq_;
+  Eigen::Map<const Eigen::VectorXd> qv(q, nq_), vv(v, nq_);
+  Eigen::Map<Eigen::VectorXd> fv(f, nq_);
+  fv = constant_force_ - k_ * qv - c_ * vv;
+  if (jac) {
+    for (int col = 0; col < nq_; ++col) {
+      for (Eigen::SparseMatrix<double>::InnerIterator it(k_, col); it; ++it)
+        jac->force(static_cast<int>(it.row()), col, -it.value());
+      for (Eigen::SparseMatrix<double>::InnerIterator it(c_, col); it; ++it)
+        jac->force(static_cast<int>(it.row()), nq_ + col, -it.value());
+    }
+  }
+  const DriveState drive = speed_.at(t);
+  // Rigid-body acceleration of the input: every torsion DOF is a deviation from it.
+  for (int n = 0; n < nodes_; ++n)
+    if (torsion_index(n) >= 0) f[torsion_index(n)] -= torsion_mass_[n] * drive.accel_rad_s2;
+
+  for (int i = 0; i < ne_; ++i) {
+    const Element& el = elements_[static_cast<std::size_t>(i)];
+    for (const auto& c : el.chain) {
+      double d = -c.gap, dr = 0.0;
+      for (const auto& [j, aj] : c.a) {
+        d += aj * q[j];
+        dr += aj * v[j];
+      }
+      const ContactForce cf = evaluate(c.law, d, dr);
+      for (const auto& [j, aj] : c.a) f[j] -= aj * cf.force_N;
+      if (jac)
+        for (const auto& [j, aj] : c.a)
+          for (const auto& [k, ak] : c.a) {
+            jac->force(j, k, -aj * ak * cf.d_force_d_compression);
+            jac->force(j, nq_ + k, -aj * ak * cf.d_force_d_rate);
+          }
+    }
+    // Cam-tappet contact at the local cam angle.
+    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
+    const int xt = el.offset + ValveTrainElement::kTappet;
+    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
+    const double phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
+    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
+    const double wn = el.cos_a * q[yq] + el.sin_a * q[zq];
+    const double wn_rate = el.cos_a * v[yq] + el.sin_a * v[zq];
+    const int fi = 2 * nq_ + i;
+    double fn, ff, torque;
+    if (!jac) {
+      const auto r = cam_tappet_contact<double>(el.cam, lift, 0.0, phi_rate, wn, wn_rate, q[xt],
+                                                v[xt], film[i], drive.speed_rad_s);
+      fn = r.normal_force;
+      ff = r.friction_force;
+      torque = r.cam_torque;
+      film_rate[i] = r.film_rate;
+    } else {
+      auto var = [](double value, int k) { return Ad(value, 7, k); };
+      const auto r = cam_tappet_contact<Ad>(el.cam, lift, var(0.0, kPhi), var(phi_rate, kPhiRate),
+                                            var(wn, kWn), var(wn_rate, kWnRate), var(q[xt], kXt),
+                                            var(v[xt], kXtRate), var(film[i], kFilm),
+                                            drive.speed_rad_s);
+      fn = r.normal_force.value();
+      ff = r.friction_force.value();
+      torque = r.cam_torque.value();
+      film_rate[i] = r.film_rate.value();
+      // Local variable k -> global state columns with weights.
+      const auto columns = [&](int k) -> std::vector<std::pair<int, double>> {
+        switch (k) {
+          case kPhi: return el.tors >= 0 ? std::vector<std::pair<int, double>>{{el.tors, 1.0}}
+                                         : std::vector<std::pair<int, double>>{};
+          case kPhiRate: return el.tors >= 0 ? std::vector<std::pair<int, double>>{{nq_ + el.tors, 1.0}}
+                                             : std::vector<std::pair<int, double>>{};
+          case kWn: return {{yq, el.cos_a}, {zq, el.sin_a}};
+          case kWnRate: return {{nq_ + yq, el.cos_a}, {nq_ + zq, el.sin_a}};
+          case kXt: return {{xt, 1.0}};
+          case kXtRate: return {{nq_ + xt, 1.0}};
+          default: return {{fi, 1.0}};
+        }
+      };
+      const auto& dfn = r.normal_force.derivatives();
+      const auto& dff = r.friction_force.derivatives();
+      const auto& dt = r.cam_torque.derivatives();
+      const auto& dh = r.film_rate.derivatives();
+      for (int k = 0; k < 7; ++k)
+        for (const auto& [col, w] : columns(k)) {
+          jac->force(xt, col, w * dfn[k]);
+          jac->force(yq, col, w * (-el.cos_a * dfn[k] + el.sin_a * dff[k]));
+          jac->force(zq, col, w * (-el.sin_a * dfn[k] - el.cos_a * dff[k]));
+          if (el.tors >= 0) jac->force(el.tors, col, -w * dt[k]);
+          jac->add(fi, col, w * dh[k]);
+        }
+    }
+    f[xt] += fn;
+    // The contact pushes the shaft away from the tappet (-n); friction opposes the cam
+    // surface's sliding along t = (-sin a, cos a).
+    f[yq] += -el.cos_a * fn + el.sin_a * ff;
+    f[zq] += -el.sin_a * fn - el.cos_a * ff;
+    if (el.tors >= 0) f[el.tors] -= torque;
+  }
+}
+
+bool ReferenceModel::rhs(double t, const double* y, double* ydot) {
+  std::copy(y + nq_, y + 2 * nq_, ydot);
+  forces(t, y, ydot + nq_, ydot + 2 * nq_, nullptr);
+  for (int i = 0; i < nq_; ++i) ydot[nq_ + i] /= mass_[i];
+  for (int i = 0; i < size(); ++i)
+    if (!std::isfinite(ydot[i])) return false;
+  return true;
+}
+
+bool ReferenceModel::jacobian(double t, const double* y, double* values) {
+  Eigen::SparseMatrix<double> j = jac_pattern_;
+  std::fill(j.valuePtr(), j.valuePtr() + j.nonZeros(), 0.0);
+  for (int i = 0; i < nq_; ++i) j.coeffRef(i, nq_ + i) = 1.0;
+  JacobianSink sink;
+  sink.values = &j;
+  sink.mass = &mass_;
+  sink.nq = nq_;
+  std::vector<double> f(static_cast<std::size_t>(nq_)), h(static_cast<std::size_t>(ne_));
+  forces(t, y, f.data(), h.data(), &sink);
+  if (j.nonZeros() != jac_pattern_.nonZeros()) return false;  // pattern violated
+  std::copy(j.valuePtr(), j.valuePtr() + j.nonZeros(), values);
+  for (Eigen::Index k = 0; k < j.nonZeros(); ++k)
+    if (!std::isfinite(values[k])) return false;
+  return true;
+}
+
+std::vector<double> ReferenceModel::absolute_tolerances(double rtol) const {
+  // Scales that make every translation's absolute tolerance 1e-3 m x rtol (1 nm at the
+  // default rtol 1e-6, well below the micrometre deflections the outputs resolve): shaft and
+  // element translations 1 mm, shaft slope 1e-2, torsion 1 mrad, rocker angle 10 mrad, film
+  // 1 um; velocities: sizes times 2 pi x 1 kHz, the band the outputs resolve (keeps velocity
+  // and position errors consistent). Measured: a 10 pm shaft tolerance made the solver take
+  // 10x more steps for nothing the outputs show.
+  std::vector<double> a(static_cast<std::size_t>(size()));
+  const double w = 2.0 * M_PI * 1000.0;
+  for (int i = 0; i < nq_; ++i) {
+    double scale = 1e-3;
+    if (i < 4 * nodes_) scale = (i % 2 == 0) ? 1e-3 : 1e-2;
+    else if (i < 4 * nodes_ + nt_) scale = 1e-3;
+    for (const auto& el : elements_)
+      if (i == el.offset + ValveTrainElement::kRockerAngle) scale = 1e-2;
+      else if (i == el.offset + ValveTrainElement::kRockerPivot) scale = 1e-4;
+    a[static_cast<std::size_t>(i)] = rtol * scale;
+    a[static_cast<std::size_t>(nq_ + i)] = rtol * scale * w;
+  }
+  for (int i = 0; i < ne_; ++i) a[static_cast<std::size_t>(2 * nq_ + i)] = rtol * 1e-6;
+  return a;
+}
+
+std::vector<double> ReferenceModel::initial_state(double t0) const {
+  auto equilibrium = [&](double t, std::vector<double> y) {
+    // Newton on f(q, v = 0) = 0 with the film held at its steady value.
+    Eigen::SparseMatrix<double> j = jac_pattern_;
+    std::vector<double> f(static_cast<std::size_t>(nq_)), h(static_cast<std::size_t>(ne_));
+    for (int it = 0; it < 100; ++it) {
+      std::fill(y.begin() + nq_, y.begin() + 2 * nq_, 0.0);
+      std::fill(j.valuePtr(), j.valuePtr() + j.nonZeros(), 0.0);
+      JacobianSink sink;
+      sink.values = &j;
+      sink.mass = &mass_;
+      sink.nq = nq_;
+      forces(t, y.data(), f.data(), h.data(), &sink);
+      // The film's fixed point is the steady film h_DH (friction depends on it).
+      const std::vector<double> films = steady_films(t, y.data());
+      std::copy(films.begin(), films.end(), y.begin() + 2 * nq_);
+      Eigen::Map<Eigen::VectorXd> fv(f.data(), nq_);
+      // dF/dq = mass x (rows nq.., cols 0..nq)
+      Eigen::SparseMatrix<double> jq = j.block(nq_, 0, nq_, nq_);
+      jq = mass_.asDiagonal() * jq;
+      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+      lu.compute(jq);
+      if (lu.info() != Eigen::Success)
+        throw std::runtime_error("initial equilibrium: singular stiffness (a part of the chain "
+                                 "is held by nothing)");
+      const Eigen::VectorXd dq = lu.solve(-fv);
+      for (int i = 0; i < nq_; ++i) y[static_cast<std::size_t>(i)] += dq[i];
+      if (dq.lpNorm<Eigen::Infinity>() < 1e-13) return y;
+    }
+    throw std::runtime_error("initial equilibrium did not converge");
+  };
+  std::vector<double> y(static_cast<std::size_t>(size()), 0.0);
+  for (int i = 0; i < ne_; ++i) y[static_cast<std::size_t>(2 * nq_ + i)] = 1e-6;
+  // Start from the rigid-train kinematics so Newton begins inside every contact.
+  const DriveState d0 = speed_.at(t0);
+  for (const auto& el : elements_) {
+    const double s = el.profile->at(d0.angle_rad - el.lobe_centre_rad).lift_m;
+    const double lp = el.params.rocker.pushrod_arm_m, r = el.params.rocker.ratio;
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kTappet)] = s;
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kPushrodLower)] = s;
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kPushrodUpper)] = s;
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kRockerAngle)] = s / lp;
+    const double xv = std::max(0.0, r * s - el.params.lash_m);
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kValveUpper)] = xv;
+    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kValveLower)] = xv;
+    const int n_seg = el.params.spring.elements;
+    for (int k = 1; k < n_seg; ++k)
+      y[static_cast<std::size_t>(el.offset + ValveTrainElement::kSpringFirst + k - 1)] = xv * k / n_seg;
+  }
+  const std::vector<double> y0 = equilibrium(t0, y);
+  const double dt = 1e-7;
+  const std::vector<double> y1 = equilibrium(t0 + dt, y0);
+  std::vector<double> out = y0;
+  for (int i = 0; i < nq_; ++i)
+    out[static_cast<std::size_t>(nq_ + i)] = (y1[static_cast<std::size_t>(i)] - y0[static_cast<std::size_t>(i)]) / dt;
+  return out;
+}
+
+void ReferenceModel::output(double t, const double* y, const double* ydot, Sample& out) const {
+  const double* q = y;
+  const double* v = y + nq_;
+  const DriveState drive = speed_.at(t);
+  out.time_s = t;
+  out.cam_angle_rad = wrap_angle(drive.angle_rad);
+  out.cam_speed_rad_s = drive.speed_rad_s;
+  out.node_deflection_y_m.resize(static_cast<std::size_t>(nodes_));
+  out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes_));
+  out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes_));
+  for (int n = 0; n < nodes_; ++n) {
+    out.node_deflection_y_m[static_cast<std::size_t>(n)] = q[2 * n];
+    out.node_deflection_z_m[static_cast<std::size_t>(n)] = q[2 * nodes_ + 2 * n];
+    out.node_angular_deviation_rad[static_cast<std::size_t>(n)] =
+        torsion_index(n) >= 0 ? q[torsion_index(n)] : 0.0;
+  }
+  // Drive torque: what the input end needs to follow the command.
+  if (prescribed_drive_) {
+    // Reaction of the input node: J0 alpha + sum_j (K_0j phi_j + C_0j phi'_j); a lagging shaft
+    // (phi < 0) needs a positive torque.
+    double torque = torsion_mass_[0] * drive.accel_rad_s2;
+    for (int n = 1; n < nodes_; ++n)
+      torque += torsion_k_row0_(0, n) * q[torsion_index(n)] + torsion_c_row0_(0, n) * v[torsion_index(n)];
+    out.drive_torque_Nm = torque;
+  } else {
+    out.drive_torque_Nm = -drive_.stiffness_Nm_rad * q[torsion_index(0)] -
+                          drive_.damping_Nms_rad * v[torsion_index(0)];
+  }
+  out.elements.resize(elements_.size());
+  for (int i = 0; i < ne_; ++i) {
+    const Element& el = elements_[static_cast<std::size_t>(i)];
+    ElementSample& o = out.elements[static_cast<std::size_t>(i)];
+    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
+    const int xt = el.offset + ValveTrainElement::kTappet;
+    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
+    const double phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
+    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
+    const double wn = el.cos_a * q[yq] + el.sin_a * q[zq];
+    const double wt = -el.sin_a * q[yq] + el.cos_a * q[zq];
+    const auto r = cam_tappet_contact<double>(el.cam, lift, 0.0, phi_rate, wn,
+                                              el.cos_a * v[yq] + el.sin_a * v[zq], q[xt], v[xt],
+                                              y[2 * nq_ + i], drive.speed_rad_s);
+    o.lift_kin_m = lift.lift_m;
+    o.tappet_disp_m = q[xt];
+    o.normal_force_N = r.normal_force;
+    o.friction_force_N = r.friction_force;
+    o.cam_torque_Nm = r.cam_torque;
+    o.film_thickness_m = r.normal_force > kFilmLoadFloor_N ? y[2 * nq_ + i] : NAN;
+    o.entraining_velocity_m_s = r.entraining_velocity_m_s;
+    o.contact_offset_m = r.contact_offset_m;
+    const auto& conns = el.model->connections();
+    auto bilateral = [&](int ci) {
+      const auto& c = conns[static_cast<std::size_t>(ci)];
+      double d = 0, dr = 0;
+      for (const auto& [j, aj] : c.a) {
+        d += aj * q[el.offset + j];
+        dr += aj * v[el.offset + j];
+      }
+      return c.stiffness * d + c.damping * dr;
+    };
+    o.pushrod_force_N = bilateral(ValveTrainElement::kPushrodSpring);
+    const int last_seg = ValveTrainElement::kSpringSegments + el.params.spring.elements - 1;
+    o.spring_force_N = el.params.spring.preload_N + bilateral(last_seg);
+    {
+      const auto& seat = el.chain[3];
+      double d = -seat.gap, dr = 0;
+      for (const auto& [j, aj] : seat.a) {
+        d += aj * q[j];
+        dr += aj * v[j];
+      }
+      o.seat_force_N = evaluate(seat.law, d, dr).force_N;
+    }
+    const int xv = el.offset + ValveTrainElement::kValveLower;
+    o.valve_disp_m = q[xv];
+    o.valve_vel_m_s = v[xv];
+    o.valve_accel_mps2 = ydot[nq_ + xv];
+    o.deflection_normal_m = wn;
+    o.deflection_tangential_m = wt;
+    o.angular_deviation_rad = phi;
+  }
+}
+
+std::string ReferenceModel::describe_state(int index) const {
+  const char* kind = index < nq_ ? "position" : index < 2 * nq_ ? "velocity" : "film";
+  if (index >= 2 * nq_) return elements_.at(static_cast<std::size_t>(index - 2 * nq_)).name + " film thickness";
+  const int i = index % nq_;
+  if (i < 2 * nodes_) return "shaft node " + std::to_string(i / 2) + " bending y " + kind;
+  if (i < 4 * nodes_) return "shaft node " + std::to_string((i - 2 * nodes_) / 2) + " bending z " + kind;
+  if (i < 4 * nodes_ + nt_)
+    return "shaft node " + std::to_string(i - 4 * nodes_ + (prescribed_drive_ ? 1 : 0)) + " torsion " + kind;
+  static const char* names[] = {"tappet", "pushrod lower end", "pushrod upper end", "rocker angle",
+                                "rocker pivot", "valve upper mass", "valve lower mass"};
+  for (const auto& el : elements_) {
+    const int local = i - el.offset;
+    if (local >= 0 && local < el.model->dof_count())
+      return el.name + " " + (local < 7 ? names[local] : "spring node " + std::to_string(local - 6)) + " " + kind;
+  }
+  return "state " + std::to_string(index);
+}
+
+std::vector<double> ReferenceModel::steady_films(double t, const double* y) const {
+  const double* q = y;
+  const double* v = y + nq_;
+  const DriveState drive = speed_.at(t);
+  std::vector<double> out;
+  for (int i = 0; i < ne_; ++i) {
+    const Element& el = elements_[static_cast<std::size_t>(i)];
+    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
+    const int xt = el.offset + ValveTrainElement::kTappet;
+    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
+    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
+    const auto r = cam_tappet_contact<double>(
+        el.cam, lift, 0.0, el.tors >= 0 ? v[el.tors] : 0.0, el.cos_a * q[yq] + el.sin_a * q[zq],
+        el.cos_a * v[yq] + el.sin_a * v[zq], q[xt], v[xt], y[2 * nq_ + i], drive.speed_rad_s);
+    out.push_back(r.film_dh_m);
+  }
+  return out;
+}
+
+double ReferenceModel::energy(double t, const double* y) const {
+  const double* q = y;
+  const double* v = y + nq_;
+  Eigen::Map<const Eigen::VectorXd> qv(q, nq_), vv(v, nq_);
+  double e = 0.5 * (vv.array().square() * mass_.array()).sum() + 0.5 * qv.dot(k_ * qv) -
+             constant_force_.dot(qv);
+  for (const auto& el : elements_) {
+    for (const auto& c : el.chain) {
+      double d = -c.gap;
+      for (const auto& [j, aj] : c.a) d += aj * q[j];
+      e += contact_energy(c.law, d);
+    }
+    const DriveState drive = speed_.at(t);
+    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
+    const double s = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad).lift_m;
+    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
+    const double d = s + el.cos_a * q[yq] + el.sin_a * q[zq] - q[el.offset + ValveTrainElement::kTappet];
+    e += contact_energy(el.cam.law, d);
+  }
+  return e;
+}
+
+}  // namespace valvetrain_hil::model
