@@ -249,14 +249,21 @@ void ReferenceModel::forces(double t, const double* y, double* f, double* film_r
     const int xt = el.offset + ValveTrainElement::kTappet;
     const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
     const double phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
-    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
+    CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
+    if (lift_scale_ != 1.0) {
+      lift.lift_m *= lift_scale_;
+      lift.velocity_m_rad *= lift_scale_;
+      lift.pseudo_accel_m_rad2 *= lift_scale_;
+      lift.jerk_m_rad3 *= lift_scale_;
+    }
     const double wn = el.cos_a * q[yq] + el.sin_a * q[zq];
     const double wn_rate = el.cos_a * v[yq] + el.sin_a * v[zq];
     const int fi = 2 * nq_ + i;
     double fn, ff, torque;
     if (!jac) {
       const auto r = cam_tappet_contact<double>(el.cam, lift, 0.0, phi_rate, wn, wn_rate, q[xt],
-                                                v[xt], film[i], drive.speed_rad_s);
+                                                v[xt], film[i], drive.speed_rad_s,
+                                                quasi_static_ ? 0.0 : 1.0);
       fn = r.normal_force;
       ff = r.friction_force;
       torque = r.cam_torque;
@@ -266,7 +273,7 @@ void ReferenceModel::forces(double t, const double* y, double* f, double* film_r
       const auto r = cam_tappet_contact<Ad>(el.cam, lift, var(0.0, kPhi), var(phi_rate, kPhiRate),
                                             var(wn, kWn), var(wn_rate, kWnRate), var(q[xt], kXt),
                                             var(v[xt], kXtRate), var(film[i], kFilm),
-                                            drive.speed_rad_s);
+                                            drive.speed_rad_s, quasi_static_ ? 0.0 : 1.0);
       fn = r.normal_force.value();
       ff = r.friction_force.value();
       torque = r.cam_torque.value();
@@ -357,57 +364,64 @@ std::vector<double> ReferenceModel::absolute_tolerances(double rtol) const {
 }
 
 std::vector<double> ReferenceModel::initial_state(double t0) const {
-  auto equilibrium = [&](double t, std::vector<double> y) {
-    // Newton on f(q, v = 0) = 0 with the film held at its steady value.
-    Eigen::SparseMatrix<double> j = jac_pattern_;
-    std::vector<double> f(static_cast<std::size_t>(nq_)), h(static_cast<std::size_t>(ne_));
-    for (int it = 0; it < 100; ++it) {
-      std::fill(y.begin() + nq_, y.begin() + 2 * nq_, 0.0);
-      std::fill(j.valuePtr(), j.valuePtr() + j.nonZeros(), 0.0);
-      JacobianSink sink;
-      sink.values = &j;
-      sink.mass = &mass_;
-      sink.nq = nq_;
-      forces(t, y.data(), f.data(), h.data(), &sink);
-      // The film's fixed point is the steady film h_DH (friction depends on it).
+  // Newton on f(q, v = 0) = 0 with backtracking, the film held at its steady value, from the
+  // previous solution: the cam lifts are raised from zero to their value in steps
+  // (continuation), so every contact opens or closes gradually and Newton never starts far
+  // from the answer.
+  Eigen::SparseMatrix<double> j = jac_pattern_;
+  std::vector<double> f(static_cast<std::size_t>(nq_)), h(static_cast<std::size_t>(ne_));
+  auto residual = [&](double t, std::vector<double>& y, bool with_jacobian) {
+    std::fill(y.begin() + nq_, y.begin() + 2 * nq_, 0.0);
+    JacobianSink sink;
+    sink.values = &j;
+    sink.mass = &mass_;
+    sink.nq = nq_;
+    if (with_jacobian) std::fill(j.valuePtr(), j.valuePtr() + j.nonZeros(), 0.0);
+    forces(t, y.data(), f.data(), h.data(), with_jacobian ? &sink : nullptr);
+    return Eigen::Map<Eigen::VectorXd>(f.data(), nq_).norm();
+  };
+  auto solve = [&](double t, std::vector<double> y) {
+    for (int it = 0; it < 200; ++it) {
       const std::vector<double> films = steady_films(t, y.data());
       std::copy(films.begin(), films.end(), y.begin() + 2 * nq_);
-      Eigen::Map<Eigen::VectorXd> fv(f.data(), nq_);
-      // dF/dq = mass x (rows nq.., cols 0..nq)
+      const double r0 = residual(t, y, true);
       Eigen::SparseMatrix<double> jq = j.block(nq_, 0, nq_, nq_);
       jq = mass_.asDiagonal() * jq;
       Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
       lu.compute(jq);
       if (lu.info() != Eigen::Success)
-        throw std::runtime_error("initial equilibrium: singular stiffness (a part of the chain "
-                                 "is held by nothing)");
-      const Eigen::VectorXd dq = lu.solve(-fv);
-      for (int i = 0; i < nq_; ++i) y[static_cast<std::size_t>(i)] += dq[i];
-      if (dq.lpNorm<Eigen::Infinity>() < 1e-13) return y;
+        throw std::runtime_error("initial equilibrium: singular stiffness (a part of a valve "
+                                 "train is held by nothing)");
+      const Eigen::VectorXd dq = lu.solve(-Eigen::Map<Eigen::VectorXd>(f.data(), nq_));
+      const std::vector<double> base = y;
+      double step = 1.0;
+      for (int half = 0; half < 30; ++half, step *= 0.5) {
+        for (int i = 0; i < nq_; ++i) y[static_cast<std::size_t>(i)] = base[static_cast<std::size_t>(i)] + step * dq[i];
+        if (residual(t, y, false) < r0 || step < 1e-6) break;
+      }
+      if (step * dq.lpNorm<Eigen::Infinity>() < 1e-13) return y;
     }
-    throw std::runtime_error("initial equilibrium did not converge");
+    throw std::runtime_error("initial equilibrium did not converge at t = " + std::to_string(t) + " s");
   };
   std::vector<double> y(static_cast<std::size_t>(size()), 0.0);
-  for (int i = 0; i < ne_; ++i) y[static_cast<std::size_t>(2 * nq_ + i)] = 1e-6;
-  // Start from the rigid-train kinematics so Newton begins inside every contact.
-  const DriveState d0 = speed_.at(t0);
-  for (const auto& el : elements_) {
-    const double s = el.profile->at(d0.angle_rad - el.lobe_centre_rad).lift_m;
-    const double lp = el.params.rocker.pushrod_arm_m, r = el.params.rocker.ratio;
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kTappet)] = s;
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kPushrodLower)] = s;
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kPushrodUpper)] = s;
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kRockerAngle)] = s / lp;
-    const double xv = std::max(0.0, r * s - el.params.lash_m);
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kValveUpper)] = xv;
-    y[static_cast<std::size_t>(el.offset + ValveTrainElement::kValveLower)] = xv;
-    const int n_seg = el.params.spring.elements;
-    for (int k = 1; k < n_seg; ++k)
-      y[static_cast<std::size_t>(el.offset + ValveTrainElement::kSpringFirst + k - 1)] = xv * k / n_seg;
-  }
-  const std::vector<double> y0 = equilibrium(t0, y);
+  quasi_static_ = true;
+  constexpr int kSteps = 20;
+  std::vector<double> y0, y1;
   const double dt = 1e-7;
-  const std::vector<double> y1 = equilibrium(t0 + dt, y0);
+  try {
+    for (int k = 0; k <= kSteps; ++k) {
+      lift_scale_ = static_cast<double>(k) / kSteps;
+      y = solve(t0, y);
+    }
+    y0 = y;
+    y1 = solve(t0 + dt, y0);
+  } catch (...) {
+    lift_scale_ = 1.0;
+    quasi_static_ = false;
+    throw;
+  }
+  lift_scale_ = 1.0;
+  quasi_static_ = false;
   std::vector<double> out = y0;
   for (int i = 0; i < nq_; ++i)
     out[static_cast<std::size_t>(nq_ + i)] = (y1[static_cast<std::size_t>(i)] - y0[static_cast<std::size_t>(i)]) / dt;

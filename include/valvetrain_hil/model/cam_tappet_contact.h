@@ -69,11 +69,13 @@ struct CamTappetResult {
 /// @param phi_rate angular-deviation rate at the cam [rad/s]; omega the input speed [rad/s]
 /// @param w_n, w_n_rate shaft deflection along the tappet axis and its rate
 /// @param x_t, x_t_rate tappet displacement and velocity; film the film state h [m]
+/// @param lift_rate_factor 1 normally; 0 for a quasi-static balance, where the cam's lift rate
+///        must not load the contact damper (the tappet is taken to move with the cam)
 template <typename T>
 CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLift& lift,
                                       const T& dphi, const T& phi_rate, const T& w_n,
                                       const T& w_n_rate, const T& x_t, const T& x_t_rate,
-                                      const T& film, double omega) {
+                                      const T& film, double omega, double lift_rate_factor = 1.0) {
   using std::exp;
   using std::pow;
   using std::sqrt;
@@ -83,7 +85,7 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
   const T s2 = lift.pseudo_accel_m_rad2 + lift.jerk_m_rad3 * dphi;
   const T w = omega + phi_rate;  // local cam speed
   const T d = s + w_n - x_t;
-  const T d_rate = s1 * w + w_n_rate - x_t_rate;
+  const T d_rate = lift_rate_factor * s1 * w + w_n_rate - x_t_rate;
 
   // Normal force: the smooth unilateral law with its derivatives carried along.
   const ContactForce cf = evaluate(p.law, value_of(d), value_of(d_rate));

@@ -91,6 +91,8 @@ class ReferenceModel : public OdeSystem {
   std::vector<int> col_starts_, row_indices_;
   Eigen::SparseMatrix<double> jac_pattern_;
   OutputLayout layout_;
+  mutable double lift_scale_ = 1.0;  ///< < 1 only during the initial-state continuation
+  mutable bool quasi_static_ = false;  ///< true only while the initial state is solved
 };
 
 }  // namespace valvetrain_hil::model
