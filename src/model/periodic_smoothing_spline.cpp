@@ -88,6 +88,8 @@ PeriodicSmoothingSpline::PeriodicSmoothingSpline(std::vector<double> x, std::vec
   residual_rms_ = std::sqrt(sum_sq / static_cast<double>(n));
 }
 
+double PeriodicSmoothingSpline::min_step() const { return *std::min_element(h_.begin(), h_.end()); }
+
 std::size_t PeriodicSmoothingSpline::interval_of(double xw) const {
   const std::size_t n = x_.size();
   if (uniform_) {

@@ -340,6 +340,15 @@ bool ReferenceModel::jacobian(double t, const double* y, double* values) {
   return true;
 }
 
+double ReferenceModel::max_step_s() const {
+  double w_max = 0.0;
+  for (const double t : speed_.breakpoints()) w_max = std::max(w_max, std::abs(speed_.at(t).speed_rad_s));
+  if (!(w_max > 0.0)) return 0.0;
+  double step = 2.0 * M_PI;
+  for (const auto& p : profiles_) step = std::min(step, p.table_step_rad());
+  return step / w_max;
+}
+
 std::vector<double> ReferenceModel::absolute_tolerances(double rtol) const {
   // Scales that make every translation's absolute tolerance 1e-3 m x rtol (1 nm at the
   // default rtol 1e-6, well below the micrometre deflections the outputs resolve): shaft and

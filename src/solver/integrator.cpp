@@ -123,6 +123,7 @@ Integrator::Integrator(model::OdeSystem& system, double t0, const std::vector<do
   std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(m.abstol));
   check(CVodeSVtolerances(m.cvode, s.relative_tolerance, m.abstol), "CVodeSVtolerances");
   check(CVodeSetMaxNumSteps(m.cvode, s.max_steps_per_output), "CVodeSetMaxNumSteps");
+  if (system.max_step_s() > 0.0) check(CVodeSetMaxStep(m.cvode, system.max_step_s()), "CVodeSetMaxStep");
   const auto nnz = static_cast<sunindextype>(system.jacobian_row_indices().size());
   m.jac = SUNSparseMatrix(m.n, m.n, nnz, CSC_MAT, m.ctx);
   m.ls = SUNLinSol_KLU(m.y, m.jac, m.ctx);

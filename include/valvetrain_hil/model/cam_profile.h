@@ -27,6 +27,9 @@ class CamProfile {
   /// @param angle_from_lobe_centre_rad any angle; wrapped into the period.
   CamLift at(double angle_from_lobe_centre_rad) const;
 
+  /// Smallest angle step of the table [rad]: the finest detail the profile carries.
+  double table_step_rad() const { return spline_.min_step(); }
+
   /// RMS and max distance between the table and the smoothed curve at the table points [m].
   double smoothing_residual_rms_m() const { return spline_.residual_rms(); }
   double smoothing_residual_max_m() const { return spline_.residual_max(); }

@@ -19,6 +19,9 @@ class OdeSystem {
   virtual bool jacobian(double t, const double* y, double* values) = 0;
   /// Absolute tolerance per component, scaled to the component's natural size.
   virtual std::vector<double> absolute_tolerances(double relative_tolerance) const = 0;
+  /// Longest step that cannot jump over a change of the forcing (0: no limit). An adaptive
+  /// solver resting on a quiet stretch would otherwise step clean over the next cam event.
+  virtual double max_step_s() const { return 0.0; }
 };
 
 }  // namespace valvetrain_hil::model

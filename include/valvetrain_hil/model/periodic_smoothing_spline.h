@@ -46,6 +46,7 @@ class PeriodicSmoothingSpline {
   double residual_max() const { return residual_max_; }
 
   double period() const { return period_; }
+  double min_step() const;
   double x0() const { return x_.front(); }
   std::size_t size() const { return x_.size(); }
 

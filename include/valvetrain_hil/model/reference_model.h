@@ -49,6 +49,8 @@ class ReferenceModel : public OdeSystem {
   const std::vector<int>& jacobian_row_indices() const override { return row_indices_; }
   bool jacobian(double t, const double* y, double* values) override;
   std::vector<double> absolute_tolerances(double relative_tolerance) const override;
+  /// One lift-table step of cam angle at the highest speed of the profile.
+  double max_step_s() const override;
 
   /// Quasi-static state at t0: static equilibrium under preloads and cam lifts (Newton on the
   /// force balance), velocities from the equilibrium's rate of change, films at steady state.
