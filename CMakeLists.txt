@@ -97,6 +97,10 @@ add_executable(valvetrain
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 
+# Benchmarks are not tests: built and run by `make bench`.
+add_executable(bench_reference EXCLUDE_FROM_ALL bench/bench_reference.cpp)
+target_link_libraries(bench_reference PRIVATE vt_config vt_solver)
+
 install(TARGETS valvetrain vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

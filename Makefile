@@ -43,5 +43,11 @@ test: build
 	  /usr/bin/python3 scripts/test_summary.py $(BUILD)/test_results $(EXPECTED_RESULTS); rc2=$$?; \
 	  exit $$(( rc != 0 || rc2 != 0 ))
 
+# Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
+bench: build
+	@cmake --build $(BUILD) --target bench_reference -j$(JOBS) -- --no-print-directory
+	@mkdir -p bench
+	@$(BUILD)/devel/lib/valvetrain_hil/bench_reference config/engine_4cyl_diesel.yaml bench/results.json 0.01
+
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log out
