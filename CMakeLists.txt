@@ -50,7 +50,8 @@ add_library(vt_config
   src/config/yaml_reader.cpp
   src/config/engine_reader.cpp
   src/config/engine_validation.cpp
-  src/config/engine_loader.cpp)
+  src/config/engine_loader.cpp
+  src/config/speed_profile_file.cpp)
 target_include_directories(vt_config PUBLIC include)
 target_link_libraries(vt_config PUBLIC vt_model PRIVATE yaml-cpp OpenSSL::Crypto)
 
@@ -132,6 +133,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_reference_dynamics test/test_reference_dynamics.cpp)
   target_link_libraries(test_reference_dynamics vt_config vt_solver ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_reference_dynamics PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_speed_profile test/test_speed_profile.cpp)
+  target_link_libraries(test_speed_profile vt_config ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_csv_sink test/test_csv_sink.cpp)
   target_link_libraries(test_csv_sink vt_output ${GTEST_MAIN_LIBRARIES})
 

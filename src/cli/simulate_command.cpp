@@ -2,6 +2,7 @@
 #include "commands.h"
 #include "valvetrain_hil/analysis/run_summary.h"
 #include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/config/speed_profile_file.h"
 #include "valvetrain_hil/runtime/simulation.h"
 #include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/ros/bag_sink.h"
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace valvetrain_hil::cli {
@@ -21,6 +23,8 @@ namespace {
 const char* kHelp =
     "usage: valvetrain simulate CONFIG --cam-rpm RPM --duration S --out FILE [--out FILE ...]\n"
     "  --cam-rpm RPM          camshaft speed at the input end [r/min] (crank = 2 x cam)\n"
+    "  --speed-profile F.csv  instead of --cam-rpm: columns time_s, cam_speed_rad_s\n"
+    "                         (piecewise linear, held outside the table)\n"
     "  --duration S           simulated time [s]\n"
     "  --out FILE             FILE.bag (topics of the simulator node) or FILE.csv (one row\n"
     "                         per sample); repeat for both\n"
@@ -79,11 +83,11 @@ int run_simulate(const std::vector<std::string>& argv) {
     return 0;
   }
   if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
-  if (args.has("--speed-profile"))
-    throw UsageError("--speed-profile needs a dynamic model; the kinematic model runs at "
-                     "constant speed (use --cam-rpm)");
   const auto rpm = args.number("--cam-rpm", 0.0);
-  if (!rpm) throw UsageError("--cam-rpm is required");
+  if (!rpm && !args.has("--speed-profile"))
+    throw UsageError("--cam-rpm or --speed-profile is required");
+  if (rpm && args.has("--speed-profile"))
+    throw UsageError("give either --cam-rpm or --speed-profile, not both");
   const auto duration = args.number("--duration", 0.0);
   if (!duration) throw UsageError("--duration is required");
   const double sample_rate = args.number("--sample-rate", 0.0).value_or(20000.0);
@@ -127,12 +131,24 @@ int run_simulate(const std::vector<std::string>& argv) {
     }
   }
 
-  const double omega = *rpm * M_PI / 30.0;
   const double theta0 = args.number("--start-angle-rad", -INFINITY).value_or(0.0);
+  std::optional<model::SpeedProfile> speed;
+  if (rpm) {
+    speed = model::SpeedProfile::constant(*rpm * M_PI / 30.0, theta0);
+  } else {
+    try {
+      speed = config::load_speed_profile(*args.value("--speed-profile"), theta0);
+    } catch (const config::ConfigError& e) {
+      for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
+      return 2;
+    }
+  }
+  const double omega = speed->at(0.0).speed_rad_s;
   std::unique_ptr<runtime::Simulation> sim;
   try {
-    sim = runtime::make_simulation(kind, loaded.engine, active,
-                                   model::SpeedProfile::constant(omega, theta0), settings);
+    sim = runtime::make_simulation(kind, loaded.engine, active, *speed, settings);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "valvetrain simulate: cannot start the model: %s\n", e.what());
     return 2;
@@ -177,7 +193,7 @@ int run_simulate(const std::vector<std::string>& argv) {
     } catch (const solver::SolverError& e) {
       if (tty) std::fprintf(stderr, "\n");
       std::fprintf(stderr, "valvetrain simulate: %s (cam angle %.2f deg); nothing was written\n",
-                   e.what(), std::fmod(theta0 + omega * e.time_s(), 2 * M_PI) * 180.0 / M_PI);
+                   e.what(), std::fmod(speed->at(e.time_s()).angle_rad, 2 * M_PI) * 180.0 / M_PI);
       return 2;
     }
     for (auto& s : sinks) s->write(sample);
@@ -198,8 +214,9 @@ int run_simulate(const std::vector<std::string>& argv) {
 
   std::printf("valvetrain simulate: %s\n", path.c_str());
   std::printf("  model: %s\n", layout.model_description.c_str());
-  std::printf("  %zu element(s) at %.1f r/min cam, %.4g s simulated, %lld samples at %.0f Hz\n",
-              active.size(), *rpm, summary.duration_s(), summary.samples(), sample_rate);
+  std::printf("  %zu element(s) at %.1f r/min cam%s, %.4g s simulated, %lld samples at %.0f Hz\n",
+              active.size(), omega * 30.0 / M_PI, rpm ? "" : " at t = 0 (speed profile)",
+              summary.duration_s(), summary.samples(), sample_rate);
   print_peak("peak contact force", summary.peak_normal_force(), 1.0, "N");
   print_peak("peak |valve acceleration|", summary.peak_abs_valve_accel(), 1.0, "m/s^2");
   print_peak("max film thickness", summary.max_film_thickness(), 1e6, "um");

@@ -23,7 +23,7 @@ SpeedProfile::SpeedProfile(std::vector<double> t, std::vector<double> w, double 
 }
 
 DriveState SpeedProfile::at(double t) const {
-  if (t <= t_.front()) return {angle0_ + w_.front() * t, w_.front(), 0.0};
+  if (t < t_.front() || t_.size() == 1) return {angle0_ + w_.front() * t, w_.front(), 0.0};
   if (t >= t_.back()) return {angle_at_.back() + w_.back() * (t - t_.back()), w_.back(), 0.0};
   const auto i = static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
   const double dt = t - t_[i], slope = (w_[i + 1] - w_[i]) / (t_[i + 1] - t_[i]);
