@@ -158,3 +158,44 @@ TEST(ReferenceDynamics, TappetLiftOffBracketsTheRigidTrainSeparationSpeed) {
   EXPECT_GT(min_force_over_lift(0.8 * w_sep), 0.0) << "w_sep = " << w_sep << " rad/s";
   EXPECT_EQ(min_force_over_lift(1.2 * w_sep), 0.0) << "w_sep = " << w_sep << " rad/s";
 }
+
+TEST(ReferenceDynamics, LossOfContactDurationMatchesAnEventLocatedRun) {
+  // Above the separation speed the tappet leaves the cam over the nose. The default model
+  // (smooth contact law, no events) against the exact law with every opening and closing of
+  // the cam contact located by CVODE's root finding and the integration restarted there:
+  // the time without contact agrees within 2 %.
+  const auto e = shipped();
+  const double w = 370.0;  // rad/s, 10 % above the rigid-train separation speed (~340 rad/s)
+  const double start = (140.0 - 30.0) * M_PI / 180.0, span = (110.0 * M_PI / 180.0) / w;
+  auto separated_time = [&](ReferenceModel::Options opt, double rtol, long* events) {
+    ReferenceModel m(e, {"In.2"}, SpeedProfile::constant(w, start), opt);
+    solver::Settings s;
+    s.relative_tolerance = rtol;
+    // The exact law has no stiffness at zero compression, so the quasi-static start comes
+    // from the smooth model (the same state layout; they differ by nanometres).
+    auto y = ReferenceModel(e, {"In.2"}, SpeedProfile::constant(w, start)).initial_state(0.0);
+    std::vector<double> ydot(y.size());
+    solver::Integrator integ(m, 0.0, y, s);
+    Sample out;
+    const int n = 4000;
+    double off = 0.0;
+    for (int k = 1; k <= n; ++k) {
+      const double t = span * k / n;
+      integ.advance(t, y.data(), ydot.data());
+      m.output(t, y.data(), ydot.data(), out);
+      if (out.elements[0].lift_kin_m > 1e-3 && out.elements[0].normal_force_N == 0.0) off += span / n;
+    }
+    if (events) *events = integ.statistics().located_events;
+    return off;
+  };
+  ReferenceModel::Options exact;
+  exact.contact_width_fraction = 0.0;
+  exact.locate_cam_contact_events = true;
+  long events = 0;
+  const double smooth = separated_time({}, 1e-6, nullptr);
+  const double located = separated_time(exact, 1e-8, &events);
+  EXPECT_GT(located, 0.0);
+  EXPECT_GE(events, 2);  // at least one opening and one closing
+  EXPECT_NEAR(smooth / located, 1.0, 0.02) << "smooth " << smooth << " s, event-located " << located << " s";
+  std::printf("loss of contact: smooth law %.6f s, event-located %.6f s (%ld events)\n", smooth, located, events);
+}

@@ -64,8 +64,9 @@ struct ReferenceModel::JacobianSink {
 };
 
 ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std::string>& active,
-                               SpeedProfile speed)
-    : structure_(e, active, MassMatrix::Lumped), speed_(std::move(speed)), drive_(e.camshaft.drive) {
+                               SpeedProfile speed, Options options)
+    : structure_(e, active, MassMatrix::Lumped), speed_(std::move(speed)), drive_(e.camshaft.drive),
+      options_(options) {
   const CamshaftFe& fe = structure_.shaft();
   nodes_ = fe.node_count();
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
@@ -140,7 +141,8 @@ ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std:
     const auto& conns = se.model.connections();
     const double f0 = el.params.spring.preload_N, ratio = el.params.rocker.ratio;
     const auto& ct_conn = conns[ValveTrainElement::kCamTappet];
-    el.cam.law = ContactLaw::make(ct_conn.stiffness, ct_conn.damping, f0 * ratio);
+    el.cam.law = ContactLaw::make(ct_conn.stiffness, ct_conn.damping, f0 * ratio,
+                                  options_.contact_width_fraction);
     el.cam.base_circle_radius_m = cam.base_circle_radius_m;
     el.cam.length_m = cam.width_m;
     el.cam.reduced_modulus_Pa = e_red;
@@ -158,7 +160,7 @@ ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std:
     for (const auto& [ci, ref] : refs) {
       const auto& c = conns[static_cast<std::size_t>(ci)];
       Element::Contact k;
-      k.law = ContactLaw::make(c.stiffness, c.damping, ref);
+      k.law = ContactLaw::make(c.stiffness, c.damping, ref, options_.contact_width_fraction);
       k.gap = c.gap;
       for (const auto& [j, aj] : c.a) k.a.push_back({el.offset + j, aj});
       el.chain.push_back(k);
@@ -319,7 +321,13 @@ bool ReferenceModel::rhs(double t, const double* y, double* ydot) {
   forces(t, y, ydot + nq_, ydot + 2 * nq_, nullptr);
   for (int i = 0; i < nq_; ++i) ydot[nq_ + i] /= mass_[i];
   for (int i = 0; i < size(); ++i)
-    if (!std::isfinite(ydot[i])) return false;
+    if (!std::isfinite(ydot[i]) || !std::isfinite(y[i])) {
+      const double angle = wrap_angle(speed_.at(t).angle_rad) * 180.0 / M_PI;
+      failure_ = "non-finite " + std::string(std::isfinite(y[i]) ? "derivative of " : "") +
+                 describe_state(i) + " at t = " + std::to_string(t) + " s, cam angle " +
+                 std::to_string(angle) + " deg";
+      return false;
+    }
   return true;
 }
 
@@ -338,6 +346,17 @@ bool ReferenceModel::jacobian(double t, const double* y, double* values) {
   for (Eigen::Index k = 0; k < j.nonZeros(); ++k)
     if (!std::isfinite(values[k])) return false;
   return true;
+}
+
+void ReferenceModel::roots(double t, const double* y, double* g) const {
+  const DriveState drive = speed_.at(t);
+  for (int i = 0; i < ne_; ++i) {
+    const Element& el = elements_[static_cast<std::size_t>(i)];
+    const double phi = el.tors >= 0 ? y[el.tors] : 0.0;
+    const double s = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad).lift_m;
+    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
+    g[i] = s + el.cos_a * y[yq] + el.sin_a * y[zq] - y[el.offset + ValveTrainElement::kTappet];
+  }
 }
 
 double ReferenceModel::max_step_s() const {

@@ -41,6 +41,8 @@ struct Integrator::Impl {
   int n = 0;
   std::string last_message;  // from SUNDIALS' error handler
   bool rhs_failed = false;
+  bool restart_at_roots = false;
+  long events = 0;
   double rhs_failed_t = 0.0;
 
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
@@ -63,6 +65,11 @@ struct Integrator::Impl {
     return self->system->jacobian(t, N_VGetArrayPointer(y), SUNSparseMatrix_Data(j)) ? 0 : 1;
   }
 
+  static int root(realtype t, N_Vector y, realtype* g, void* user) {
+    static_cast<Impl*>(user)->system->roots(t, N_VGetArrayPointer(y), g);
+    return 0;
+  }
+
   static void error_handler(int code, const char* module, const char* function, char* msg,
                             void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -82,7 +89,7 @@ struct Integrator::Impl {
       int worst = 0;
       for (int i = 1; i < n; ++i)
         if (std::abs(e[i] * w[i]) > std::abs(e[worst] * w[worst])) worst = i;
-      out = " (largest local error in state " + std::to_string(worst) + ")";
+      out = " (largest local error: " + system->describe_state(worst) + ")";
     }
     N_VDestroy(ele);
     N_VDestroy(ewt);
@@ -130,6 +137,11 @@ Integrator::Integrator(model::OdeSystem& system, double t0, const std::vector<do
   if (!m.jac || !m.ls) throw std::runtime_error("KLU linear solver set-up failed");
   check(CVodeSetLinearSolver(m.cvode, m.ls, m.jac), "CVodeSetLinearSolver");
   check(CVodeSetJacFn(m.cvode, &Impl::jacobian), "CVodeSetJacFn");
+  if (system.root_count() > 0) {
+    check(CVodeRootInit(m.cvode, system.root_count(), &Impl::root), "CVodeRootInit");
+    // A located event is a kink of the right-hand side: restart there at order 1.
+    m.restart_at_roots = true;
+  }
 }
 
 Integrator::~Integrator() {
@@ -153,12 +165,16 @@ void Integrator::advance(double t_out, double* y, double* ydot) {
   Impl& m = *impl_;
   realtype t_reached = 0.0;
   m.rhs_failed = false;
-  const int flag = m.cvode ? CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL)
-                           : ERKStepEvolve(m.erk, t_out, m.y, &t_reached, ARK_NORMAL);
+  int flag = m.cvode ? CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL)
+                     : ERKStepEvolve(m.erk, t_out, m.y, &t_reached, ARK_NORMAL);
+  while (flag == CV_ROOT_RETURN && m.cvode) {
+    ++m.events;
+    if (m.restart_at_roots) CVodeReInit(m.cvode, t_reached, m.y);
+    flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
+  }
   if (flag < 0) {
     std::string what = "integration failed at t = " + std::to_string(t_reached) + " s: ";
-    if (m.rhs_failed) what += "the right-hand side met a non-finite value (NaN) at t = " +
-                              std::to_string(m.rhs_failed_t) + " s; ";
+    if (m.rhs_failed) what += "the right-hand side failed: " + m.system->failure_reason() + "; ";
     what += m.last_message + m.worst_component();
     throw SolverError(what, t_reached, flag);
   }
@@ -186,6 +202,7 @@ Statistics Integrator::statistics() const {
     CVodeGetNumErrTestFails(m.cvode, &s.error_test_failures);
     CVodeGetLastStep(m.cvode, &s.last_step_s);
     CVodeGetLastOrder(m.cvode, &s.last_order);
+    s.located_events = m.events;
   } else {
     ERKStepGetNumSteps(m.erk, &s.steps);
     long fe = 0;

@@ -20,8 +20,9 @@ struct ContactLaw {
 
   /// Fraction of the static deflection used as smoothing width.
   static constexpr double kWidthFraction = 0.01;
-  static ContactLaw make(double k, double c, double reference_load_N) {
-    return {k, c, kWidthFraction * reference_load_N / k};
+  static ContactLaw make(double k, double c, double reference_load_N,
+                         double width_fraction = kWidthFraction) {
+    return {k, c, width_fraction * reference_load_N / k};
   }
 };
 
@@ -32,7 +33,7 @@ struct ContactForce {
 };
 
 inline ContactForce evaluate(const ContactLaw& law, double d, double d_rate) {
-  const double w = law.width_m;
+  const double w = law.width_m;  // 0: the exact (non-smooth) law
   if (d <= -w) return {};
   double elastic, d_elastic, fade, d_fade;
   if (d >= w) {

@@ -2,6 +2,7 @@
 // to an integrator (src/solver) without knowing which one.
 #pragma once
 
+#include <string>
 #include <vector>
 
 namespace valvetrain_hil::model {
@@ -22,6 +23,14 @@ class OdeSystem {
   /// Longest step that cannot jump over a change of the forcing (0: no limit). An adaptive
   /// solver resting on a quiet stretch would otherwise step clean over the next cam event.
   virtual double max_step_s() const { return 0.0; }
+  /// People's name of state component i ("In.2 tappet velocity"), for failure reports.
+  virtual std::string describe_state(int i) const { return "state " + std::to_string(i); }
+  /// Event functions whose zero crossings the integrator locates and restarts at (contacts
+  /// that open or close, for an event-located run). None by default.
+  virtual int root_count() const { return 0; }
+  virtual void roots(double /*t*/, const double* /*y*/, double* /*g*/) const {}
+  /// Why the last rhs() or jacobian() returned false ("" if it did not).
+  virtual std::string failure_reason() const { return ""; }
 };
 
 }  // namespace valvetrain_hil::model

@@ -31,14 +31,24 @@
 
 namespace valvetrain_hil::model {
 
+struct ReferenceModelOptions {
+  /// Smoothing half-width of the unilateral contacts as a fraction of their static
+  /// deflection (contact_law.h); 0 gives the exact law, for event-located runs.
+  double contact_width_fraction = ContactLaw::kWidthFraction;
+  /// Report the cam-tappet compressions as event functions (root_count() = elements).
+  bool locate_cam_contact_events = false;
+};
+
 class ReferenceModel : public OdeSystem {
  public:
   /// Normal forces at or below this count as an unloaded contact (film reported NaN): above
   /// the rocker return preload that holds the tappet on the base circle.
   static constexpr double kFilmLoadFloor_N = 50.0;
 
+  using Options = ReferenceModelOptions;
+
   ReferenceModel(const EngineParameters& engine, const std::vector<std::string>& active,
-                 SpeedProfile speed);
+                 SpeedProfile speed, Options options = Options());
   ~ReferenceModel() override;
   ReferenceModel(const ReferenceModel&) = delete;
   ReferenceModel& operator=(const ReferenceModel&) = delete;
@@ -63,7 +73,10 @@ class ReferenceModel : public OdeSystem {
   const SpeedProfile& speed() const { return speed_; }
 
   /// "In.2 tappet velocity", "shaft node 7 bending y": for error messages.
-  std::string describe_state(int index) const;
+  std::string describe_state(int index) const override;
+  std::string failure_reason() const override { return failure_; }
+  int root_count() const override { return options_.locate_cam_contact_events ? ne_ : 0; }
+  void roots(double t, const double* y, double* g) const override;
   int position_count() const { return nq_; }
 
   /// Total mechanical energy at t (kinetic + elastic + potential of the constant preloads),
@@ -95,6 +108,8 @@ class ReferenceModel : public OdeSystem {
   OutputLayout layout_;
   mutable double lift_scale_ = 1.0;  ///< < 1 only during the initial-state continuation
   mutable bool quasi_static_ = false;  ///< true only while the initial state is solved
+  std::string failure_;
+  Options options_;
 };
 
 }  // namespace valvetrain_hil::model

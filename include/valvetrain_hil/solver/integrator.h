@@ -32,6 +32,7 @@ struct Statistics {
        nonlinear_iterations = 0, nonlinear_failures = 0, error_test_failures = 0;
   double last_step_s = 0.0;
   int last_order = 0;
+  long located_events = 0;  ///< roots found (event-located runs)
 };
 
 class SolverError : public std::runtime_error {
