@@ -135,6 +135,8 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_reference_dynamics PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_speed_profile test/test_speed_profile.cpp)
   target_link_libraries(test_speed_profile vt_config ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_run_summary test/test_run_summary.cpp)
+  target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_csv_sink test/test_csv_sink.cpp)
   target_link_libraries(test_csv_sink vt_output ${GTEST_MAIN_LIBRARIES})
 

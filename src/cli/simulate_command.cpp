@@ -221,6 +221,16 @@ int run_simulate(const std::vector<std::string>& argv) {
   print_peak("peak |valve acceleration|", summary.peak_abs_valve_accel(), 1.0, "m/s^2");
   print_peak("max film thickness", summary.max_film_thickness(), 1e6, "um");
   print_peak("peak |drive torque|", summary.peak_drive_torque(), 1.0, "N m");
+  const auto settle = summary.settling();
+  if (settle.complete_revolutions < 2)
+    std::printf("  settling: %d complete cam revolution(s); two are needed to tell whether the run "
+                "has settled from its quasi-static start\n", settle.complete_revolutions);
+  else if (settle.settled_from_revolution > 0)
+    std::printf("  settling: settled from revolution %d (peak forces and torque repeat within 1 %%)\n",
+                settle.settled_from_revolution);
+  else
+    std::printf("  settling: not settled after %d revolutions (last change %.1f %% between revolutions)\n",
+                settle.complete_revolutions, 100 * settle.last_change);
   std::printf("  wall time %.3f s, real-time factor %.3g (simulated / wall time, with output)\n",
               wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
   if (sim->integrator_name() != "none") {

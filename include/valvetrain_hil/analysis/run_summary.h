@@ -3,6 +3,7 @@
 
 #include "valvetrain_hil/model/simulation_output.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,23 @@ class RunSummary {
   long long samples() const { return samples_; }
   double duration_s() const { return last_time_ - first_time_; }
 
+  /// Whether the run has settled from its start: the peak normal force of every element and
+  /// the peak |drive torque| in a cam revolution repeat those of the revolution before
+  /// within `tolerance` (relative). Needs two complete revolutions.
+  struct Settling {
+    int complete_revolutions = 0;
+    int settled_from_revolution = -1;  ///< 1-based; -1: not settled (or too short to tell)
+    double last_change = NAN;          ///< largest relative change between the last two
+  };
+  Settling settling(double tolerance = 0.01) const;
+
  private:
   static void update(Peak& p, double v, const std::string& element, const model::Sample& s);
   std::vector<std::string> names_;
+  // Per completed revolution: peak normal force per element, then the peak |drive torque|.
+  std::vector<std::vector<double>> revolution_peaks_;
+  std::vector<double> current_peaks_;
+  double revolution_start_angle_ = NAN, unwrapped_ = 0.0, last_angle_ = NAN;
   Peak normal_force_, valve_accel_, film_, drive_torque_;
   long long samples_ = 0;
   double first_time_ = 0.0, last_time_ = 0.0;
