@@ -40,7 +40,8 @@ add_library(vt_model
   src/model/valve_train_element.cpp
   src/model/engine_structure.cpp
   src/model/speed_profile.cpp
-  src/model/reference_model.cpp)
+  src/model/reference_model.cpp
+  src/model/modal_reduction.cpp)
 target_include_directories(vt_model PUBLIC include)
 target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
 
@@ -119,7 +120,7 @@ if(CATKIN_ENABLE_TESTING)
   set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
   foreach(t periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
-          camshaft_fe valve_train_element)
+          camshaft_fe valve_train_element modal_reduction)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} vt_model vt_config ${GTEST_MAIN_LIBRARIES})
     target_compile_definitions(test_${t} PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")

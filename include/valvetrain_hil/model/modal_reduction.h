@@ -1,0 +1,36 @@
+// Modal reduction of a linear structure M q'' + K q = f below a cut-off frequency, with the
+// static correction of the truncated modes at the DOFs where forces act (residual flexibility,
+// the "mode acceleration" idea: Craig & Kurdila, Fundamentals of Structural Dynamics, 2006,
+// sec. 14.4). With it, the reduced model's static response at those DOFs is exact and its
+// response below the cut-off converges much faster than plain truncation: this is the
+// camshaft's reduction for the real-time model.
+//
+//   q ~ Phi eta + G_res f,   eta_i'' + w_i^2 eta_i = phi_i . f,
+//   G_res = K^-1 - Phi Lambda^-1 Phi^T   (restricted to the attachment DOFs).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace valvetrain_hil::model {
+
+struct ModalBasis {
+  Eigen::MatrixXd shapes;           ///< n x m, mass-normalised (Phi^T M Phi = I)
+  Eigen::VectorXd omega_rad_s;      ///< m retained natural frequencies, ascending
+  std::vector<int> attachment_dofs;  ///< where forces act (cam nodes)
+  Eigen::MatrixXd residual_flexibility;  ///< G_res on the attachment DOFs [m/N]
+  double highest_dropped_hz = 0.0;  ///< first natural frequency not retained
+
+  /// Static (or quasi-static) displacement at the attachment DOFs under forces f there:
+  /// the modal part plus the residual flexibility.
+  Eigen::VectorXd static_response(const Eigen::VectorXd& f_attachment) const;
+};
+
+/// Keeps the modes below cutoff_hz (at least one); K must be positive definite (the
+/// structure held: journals, a prescribed input).
+/// @throws std::invalid_argument if K is singular or the sizes disagree
+ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, double cutoff_hz,
+                           const std::vector<int>& attachment_dofs);
+
+}  // namespace valvetrain_hil::model
