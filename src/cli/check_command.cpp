@@ -1,4 +1,5 @@
 #include "arguments.h"
+#include "engine_arguments.h"
 #include "commands.h"
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/cam_profile.h"
@@ -10,9 +11,6 @@
 namespace valvetrain_hil::cli {
 
 namespace {
-void print_messages(const std::vector<config::ConfigMessage>& messages) {
-  for (const auto& m : messages) std::fprintf(stderr, "%s\n", m.format().c_str());
-}
 double deg(double rad) { return rad * 180.0 / M_PI; }
 }  // namespace
 
@@ -20,16 +18,9 @@ int run_check(const std::vector<std::string>& argv) {
   const Arguments args(argv, {}, {"--quiet"});
   if (args.positional().size() != 1) throw UsageError("usage: valvetrain check CONFIG [--quiet]");
   const std::string path = args.positional()[0];
-  config::LoadedEngine loaded;
-  try {
-    loaded = config::load_engine_file(path);
-  } catch (const config::ConfigError& e) {
-    print_messages(e.messages());
-    std::fprintf(stderr, "%s: %zu error(s); the configuration was not accepted\n", path.c_str(),
-                 e.messages().size());
-    return 2;
-  }
-  print_messages(loaded.warnings);
+  const auto maybe_loaded = load_engine_reporting(path);
+  if (!maybe_loaded) return 2;
+  const config::LoadedEngine& loaded = *maybe_loaded;
   if (args.flag("--quiet")) return 0;
   const auto& e = loaded.engine;
   std::printf("%s: OK (%zu warning(s))\n", path.c_str(), loaded.warnings.size());

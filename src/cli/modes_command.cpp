@@ -1,4 +1,5 @@
 #include "arguments.h"
+#include "engine_arguments.h"
 #include "commands.h"
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/engine_structure.h"
@@ -71,31 +72,13 @@ int run_modes(const std::vector<std::string>& argv) {
   }
   if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
   const std::string path = args.positional()[0];
-  config::LoadedEngine loaded;
-  try {
-    loaded = config::load_engine_file(path);
-  } catch (const config::ConfigError& e) {
-    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
-    return 2;
-  }
+  const auto maybe_loaded = load_engine_reporting(path);
+  if (!maybe_loaded) return 2;
+  const config::LoadedEngine& loaded = *maybe_loaded;
   const auto& engine = loaded.engine;
   const double max_hz = args.number("--max-hz", 0.0).value_or(20000.0);
-  std::vector<std::string> active = engine.active_elements;
-  if (const auto a = args.value("--active")) {
-    active.clear();
-    std::string item;
-    for (const char ch : *a + ",") {
-      if (ch != ',') { item += ch; continue; }
-      if (!item.empty()) active.push_back(item);
-      item.clear();
-    }
-  }
+  std::vector<std::string> active = active_elements(args, loaded);
   if (args.flag("--camshaft-only")) active.clear();
-  for (const auto& n : active) {
-    bool known = false;
-    for (const auto& c : engine.cams) known = known || c.name == n;
-    if (!known) throw UsageError("--active: '" + n + "' is not a cam in " + path);
-  }
 
   const model::EngineStructure structure(engine, active);
   const Eigen::MatrixXd k = structure.stiffness(model::EngineStructure::modal_contacts());

@@ -1,4 +1,5 @@
 #include "arguments.h"
+#include "engine_arguments.h"
 #include "commands.h"
 #include "valvetrain_hil/analysis/run_summary.h"
 #include "valvetrain_hil/config/engine_loader.h"
@@ -41,15 +42,6 @@ const char* kHelp =
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
     "  --quiet                no progress, no summary\n";
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -113,23 +105,10 @@ int run_simulate(const std::vector<std::string>& argv) {
       throw UsageError("--out '" + o + "': expected a name ending in .bag or .csv");
 
   const std::string path = args.positional()[0];
-  config::LoadedEngine loaded;
-  try {
-    loaded = config::load_engine_file(path);
-  } catch (const config::ConfigError& e) {
-    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
-    return 2;
-  }
-  for (const auto& w : loaded.warnings) std::fprintf(stderr, "%s\n", w.format().c_str());
-  std::vector<std::string> active = loaded.engine.active_elements;
-  if (const auto a = args.value("--active")) {
-    active = split_list(*a);
-    for (const auto& name : active) {
-      bool known = false;
-      for (const auto& c : loaded.engine.cams) known = known || c.name == name;
-      if (!known) throw UsageError("--active: '" + name + "' is not a cam in " + path);
-    }
-  }
+  const auto maybe_loaded = load_engine_reporting(path);
+  if (!maybe_loaded) return 2;
+  const config::LoadedEngine& loaded = *maybe_loaded;
+  const std::vector<std::string> active = active_elements(args, loaded);
 
   const double theta0 = args.number("--start-angle-rad", -INFINITY).value_or(0.0);
   std::optional<model::SpeedProfile> speed;
