@@ -299,3 +299,25 @@ TEST(EngineLoader, DeepNestingIsAnErrorNotACrash) {
   const auto msgs = errors_of(deep);
   ASSERT_FALSE(msgs.empty());
 }
+
+TEST(EngineLoader, ValuesThatWouldBreakTheModelLater) {
+  expect_error([](YAML::Node& r) { r["valve_train"]["defaults"]["spring"]["elements"] = 1; },
+               "valve_train.defaults.spring.elements", "expected an integer in [2, 400]");
+  expect_error([](YAML::Node& r) { r["valve_train"]["defaults"]["spring"]["preload_N"] = 0; },
+               "valve_train.defaults.spring.preload_N", "expected a positive number");
+  expect_error([](YAML::Node& r) { r["lubricant"]["pressure_viscosity_1_Pa"] = 0; },
+               "lubricant.pressure_viscosity_1_Pa", "expected a positive number");
+  expect_error([](YAML::Node& r) { r["camshaft"]["max_element_length_m"] = 1e-4; },
+               "camshaft.max_element_length_m", "more than 500 elements");
+  expect_error([](YAML::Node& r) {
+    r["valve_train"]["overrides"]["Ex.3"]["spring"]["total_coils"] = 4.0;
+  }, "valve_train.overrides.Ex.3.spring.total_coils", "below active_coils");
+}
+
+TEST(EngineLoader, UnusedProfileIsAWarning) {
+  YAML::Node root = YAML::Load(shipped_text());
+  root["profiles"]["spare"] = root["profiles"]["inlet"];
+  const auto loaded = config::load_engine_text(emit(root), "x.yaml");
+  ASSERT_EQ(loaded.warnings.size(), 1u);
+  EXPECT_EQ(loaded.warnings[0].key_path, "profiles.spare");
+}

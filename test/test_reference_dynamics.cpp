@@ -109,25 +109,35 @@ TEST(ReferenceDynamics, FreeVibrationConservesEnergyWithoutDampingAndFriction) {
 }
 
 TEST(ReferenceDynamics, OverlapOfIn2AndEx2RaisesTheBendingAtIn2) {
-  // The seed's Figures 12-13: In.2 and Ex.2 together deflect the shaft at In.2 more than
-  // either alone (their positive acceleration phases coincide during the valve overlap).
+  // The seed's Figures 12-13: during the valve overlap of cylinder 2 (both valves open,
+  // their positive acceleration phases together) Ex.2's load adds to In.2's at In.2's node:
+  // the peak deflection there with both exceeds In.2 alone by at least half of what Ex.2
+  // alone puts there in the same window (they push the shaft the same way).
   const auto e = shipped();
   const CamshaftFe mesh(e.camshaft, e.cams);
   const auto node = static_cast<std::size_t>(mesh.cam_nodes()[2]);  // In.2, tappet axis = y
-  auto peak_at_in2 = [&](const std::vector<std::string>& active) {
+  std::vector<bool> overlap;
+  auto peak_in_overlap = [&](const std::vector<std::string>& active) {
     double peak = 0;
-    // Cam angles 100-220 deg cover both events and their overlap near 180 deg.
-    run(e, active, SpeedProfile::constant(rpm(1100), 100.0 * M_PI / 180.0), 0.018, 10000, 1e-6,
+    std::size_t k = 0;
+    // Cam angles 40-160 deg: Ex.2 closing and In.2 opening around cylinder 2's gas-exchange
+    // TDC at 90 deg.
+    run(e, active, SpeedProfile::constant(rpm(1100), 40.0 * M_PI / 180.0), 0.018, 20000, 1e-6,
         [&](const Sample& s, const std::vector<double>&) {
-          peak = std::max(peak, std::abs(s.node_deflection_y_m.at(node)));
+          if (active.size() == 2)
+            overlap.push_back(s.elements[0].lift_kin_m > 0.25e-3 && s.elements[1].lift_kin_m > 0.25e-3);
+          if (overlap.at(k++)) peak = std::max(peak, std::abs(s.node_deflection_y_m.at(node)));
         });
     return peak;
   };
-  const double in2 = peak_at_in2({"In.2"}), ex2 = peak_at_in2({"Ex.2"}),
-               both = peak_at_in2({"In.2", "Ex.2"});
-  EXPECT_GT(both, in2);
+  const double both = peak_in_overlap({"In.2", "Ex.2"});
+  const double in2 = peak_in_overlap({"In.2"}), ex2 = peak_in_overlap({"Ex.2"});
+  std::printf("peak deflection at In.2 during the overlap: In.2 alone %.2f um, Ex.2 alone %.2f um, "
+              "both %.2f um\n", in2 * 1e6, ex2 * 1e6, both * 1e6);
+  ASSERT_GT(std::count(overlap.begin(), overlap.end(), true), 10);
+  EXPECT_GT(ex2, 0.1e-6);
+  EXPECT_GT(both, in2 + 0.5 * ex2);
   EXPECT_GT(both, ex2);
-  EXPECT_GT(in2, 1e-6);  // micrometres, the seed's order
 }
 
 TEST(ReferenceDynamics, TappetLiftOffBracketsTheRigidTrainSeparationSpeed) {

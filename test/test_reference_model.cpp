@@ -90,7 +90,8 @@ TEST(ReferenceModel, JacobianMatchesFiniteDifferencesTappetOffTheCam) {
   auto y = m.initial_state(0.0);
   const int nq = m.position_count();
   // Move every element DOF up by 5 um: the cam contact opens, the chain keeps its compression.
-  for (int i = nq - 7 - 19; i < nq; ++i) y[i] += 5e-6;
+  const int element_dofs = 7 + shipped().valve_trains[2].spring.elements - 1;
+  for (int i = nq - element_dofs; i < nq; ++i) y[i] += 5e-6;
   check_jacobian(m, 0.0, y, "open");
 }
 

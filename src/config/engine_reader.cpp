@@ -93,6 +93,7 @@ CamshaftParameters read_camshaft(const YAML::Node& n, Diagnostics& d, SourceMark
   s.material = read_material(r.child("material"), r.path_of("material"), d);
   read_segments(r.child("segments"), r.path_of("segments"), d, marks, s);
   s.max_element_length_m = r.number("max_element_length_m", positive());
+  if (r.has("max_element_length_m")) marks.at["camshaft.max_element_length_m"] = n["max_element_length_m"].Mark();
   {
     MapReader damping(r.child("damping"), r.path_of("damping"), d);
     s.rayleigh_mass_1_s = damping.number("rayleigh_mass_1_s", non_negative());
@@ -226,9 +227,9 @@ ValveTrainParameters read_valve_train(const YAML::Node& n, const std::string& pa
     num(m, "mass_kg", positive(), v.spring.mass_kg);
     num(m, "active_coils", positive(), v.spring.active_coils);
     num(m, "total_coils", positive(), v.spring.total_coils);
-    num(m, "preload_N", non_negative(), v.spring.preload_N);
-    v.spring.elements = base ? m.integer_or("elements", 1, 400, v.spring.elements)
-                             : m.integer("elements", 1, 400);
+    num(m, "preload_N", positive(), v.spring.preload_N);
+    v.spring.elements = base ? m.integer_or("elements", 2, 400, v.spring.elements)
+                             : m.integer("elements", 2, 400);
     num(m, "damping_ratio", damping_ratio(), v.spring.damping_ratio);
   });
   group("contacts", [&](MapReader& m) {
@@ -296,7 +297,7 @@ LubricantParameters read_lubricant(const YAML::Node& n, Diagnostics& d, SourceMa
     }
     law.finish();
   }
-  l.pressure_viscosity_1_Pa = r.number("pressure_viscosity_1_Pa", non_negative());
+  l.pressure_viscosity_1_Pa = r.number("pressure_viscosity_1_Pa", positive());
   l.temperature_K = r.number("temperature_K", positive());
   l.limiting_shear_stress_Pa = r.number("limiting_shear_stress_Pa", positive());
   r.finish();

@@ -146,6 +146,12 @@ void validate_engine(const EngineParameters& e, const SourceMarks& m, Diagnostic
   const auto& shaft = e.camshaft;
   check_segments(shaft, m, d);
   const double length = shaft.length_m();
+  constexpr double kMaxElements = 500;  // the structure matrices are dense: keep them small
+  if (length > 0 && shaft.max_element_length_m > 0 && length / shaft.max_element_length_m > kMaxElements)
+    d.error(m.of("camshaft.max_element_length_m"), "camshaft.max_element_length_m",
+            fmt(shaft.max_element_length_m) + " m would cut the " + fmt(length) +
+                " m shaft into more than 500 elements (expected at least " +
+                fmt(length / kMaxElements) + " m)");
 
   // Firing order: a permutation of 1..n.
   {
@@ -188,6 +194,13 @@ void validate_engine(const EngineParameters& e, const SourceMarks& m, Diagnostic
   check_unique_names(journal_names, "journal", m, d);
   check_unique_names(cam_names, "cam", m, d);
   check_overlaps(extents, m, d);
+
+  for (const auto& [name, table] : e.profiles) {
+    bool used = false;
+    for (const auto& c : e.cams) used = used || c.profile == name;
+    if (!used && !e.cams.empty())
+      d.warning(m.of("profiles." + name), "profiles." + name, "no cam uses this profile");
+  }
 
   // Lift tables, then each cam's radius of curvature with its own base circle.
   std::map<std::string, CamProfile> profiles;

@@ -40,13 +40,4 @@ CamProfile::Extremum CamProfile::min_lift_plus_pseudo_accel(int n_grid) const {
   return e;
 }
 
-FlatTappetKinematics flat_tappet_kinematics(const CamLift& l, double rb, double omega) {
-  FlatTappetKinematics k;
-  k.contact_offset_m = l.velocity_m_rad;
-  k.radius_of_curvature_m = rb + l.lift_m + l.pseudo_accel_m_rad2;
-  k.entraining_velocity_m_s = 0.5 * omega * (rb + l.lift_m + 2.0 * l.pseudo_accel_m_rad2);
-  k.sliding_velocity_m_s = omega * (rb + l.lift_m);
-  return k;
-}
-
 }  // namespace valvetrain_hil::model

@@ -67,6 +67,9 @@ ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std:
                                SpeedProfile speed, Options options)
     : structure_(e, active, MassMatrix::Lumped), speed_(std::move(speed)), drive_(e.camshaft.drive),
       options_(options) {
+  if (e.camshaft.journals.empty())
+    throw std::invalid_argument("the camshaft has no journals: the reference model needs them to "
+                                "hold the shaft in bending (camshaft.journals)");
   const CamshaftFe& fe = structure_.shaft();
   nodes_ = fe.node_count();
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
@@ -408,6 +411,7 @@ std::vector<double> ReferenceModel::initial_state(double t0) const {
     forces(t, y.data(), f.data(), h.data(), with_jacobian ? &sink : nullptr);
     return Eigen::Map<Eigen::VectorXd>(f.data(), nq_).norm();
   };
+  const double force_scale = std::max(1.0, constant_force_.lpNorm<Eigen::Infinity>());
   auto solve = [&](double t, std::vector<double> y) {
     for (int it = 0; it < 200; ++it) {
       const std::vector<double> films = steady_films(t, y.data());
@@ -422,12 +426,14 @@ std::vector<double> ReferenceModel::initial_state(double t0) const {
                                  "train is held by nothing)");
       const Eigen::VectorXd dq = lu.solve(-Eigen::Map<Eigen::VectorXd>(f.data(), nq_));
       const std::vector<double> base = y;
-      double step = 1.0;
+      double step = 1.0, r1 = r0;
       for (int half = 0; half < 30; ++half, step *= 0.5) {
         for (int i = 0; i < nq_; ++i) y[static_cast<std::size_t>(i)] = base[static_cast<std::size_t>(i)] + step * dq[i];
-        if (residual(t, y, false) < r0 || step < 1e-6) break;
+        r1 = residual(t, y, false);
+        if (r1 < r0 || step < 1e-6) break;
       }
-      if (step * dq.lpNorm<Eigen::Infinity>() < 1e-13) return y;
+      // Converged: a negligible step and a force balance to a micronewton per newton of preload.
+      if (step * dq.lpNorm<Eigen::Infinity>() < 1e-13 && r1 < 1e-6 * force_scale) return y;
     }
     throw std::runtime_error("initial equilibrium did not converge at t = " + std::to_string(t) + " s");
   };

@@ -43,6 +43,20 @@ struct Integrator::Impl {
   bool rhs_failed = false;
   bool restart_at_roots = false;
   long events = 0;
+  Statistics before_restarts;  // CVodeReInit zeroes CVODE's counters: what came before
+
+  ~Impl() {
+    if (cvode) CVodeFree(&cvode);
+    if (erk) ERKStepFree(&erk);
+    if (ls) SUNLinSolFree(ls);
+    if (jac) SUNMatDestroy(jac);
+    if (abstol) N_VDestroy(abstol);
+    if (dky) N_VDestroy(dky);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+
+  Statistics counters() const;
   double rhs_failed_t = 0.0;
 
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
@@ -144,17 +158,7 @@ Integrator::Integrator(model::OdeSystem& system, double t0, const std::vector<do
   }
 }
 
-Integrator::~Integrator() {
-  Impl& m = *impl_;
-  if (m.cvode) CVodeFree(&m.cvode);
-  if (m.erk) ERKStepFree(&m.erk);
-  if (m.ls) SUNLinSolFree(m.ls);
-  if (m.jac) SUNMatDestroy(m.jac);
-  if (m.abstol) N_VDestroy(m.abstol);
-  if (m.dky) N_VDestroy(m.dky);
-  if (m.y) N_VDestroy(m.y);
-  if (m.ctx) SUNContext_Free(&m.ctx);
-}
+Integrator::~Integrator() = default;  // Impl frees SUNDIALS' objects (also when set-up throws)
 
 void Integrator::set_stop_time(double t) {
   if (impl_->cvode) CVodeSetStopTime(impl_->cvode, t);
@@ -169,7 +173,19 @@ void Integrator::advance(double t_out, double* y, double* ydot) {
                      : ERKStepEvolve(m.erk, t_out, m.y, &t_reached, ARK_NORMAL);
   while (flag == CV_ROOT_RETURN && m.cvode) {
     ++m.events;
-    if (m.restart_at_roots) CVodeReInit(m.cvode, t_reached, m.y);
+    if (m.restart_at_roots) {
+      const Statistics now = m.counters();
+      auto& b = m.before_restarts;
+      b.steps += now.steps;
+      b.rhs_evaluations += now.rhs_evaluations;
+      b.jacobian_evaluations += now.jacobian_evaluations;
+      b.linear_setups += now.linear_setups;
+      b.nonlinear_iterations += now.nonlinear_iterations;
+      b.nonlinear_failures += now.nonlinear_failures;
+      b.error_test_failures += now.error_test_failures;
+      const int rf = CVodeReInit(m.cvode, t_reached, m.y);
+      if (rf < 0) throw SolverError("CVodeReInit failed at an event: " + m.last_message, t_reached, rf);
+    }
     flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
   }
   if (flag < 0) {
@@ -179,18 +195,30 @@ void Integrator::advance(double t_out, double* y, double* ydot) {
     throw SolverError(what, t_reached, flag);
   }
   std::copy(N_VGetArrayPointer(m.y), N_VGetArrayPointer(m.y) + m.n, y);
-  const int dflag = m.cvode ? CVodeGetDky(m.cvode, t_reached, 1, m.dky)
-                            : ERKStepGetDky(m.erk, t_reached, 1, m.dky);
-  if (dflag < 0) {
-    // Fall back to the right-hand side itself.
-    m.system->rhs(t_reached, y, ydot);
-    return;
-  }
-  std::copy(N_VGetArrayPointer(m.dky), N_VGetArrayPointer(m.dky) + m.n, ydot);
+  // y' from the right-hand side at the interpolated y: the interpolant's own derivative is an
+  // order less accurate (and first order right after a restart); measured 0.35 % RMS (6 % of
+  // the RMS at peaks) on the valve acceleration at 1100 r/min.
+  if (!m.system->rhs(t_reached, y, ydot))
+    throw SolverError("the right-hand side failed at an output: " + m.system->failure_reason(),
+                      t_reached, -1);
 }
 
 Statistics Integrator::statistics() const {
-  const Impl& m = *impl_;
+  Statistics s = impl_->counters();
+  const Statistics& b = impl_->before_restarts;
+  s.steps += b.steps;
+  s.rhs_evaluations += b.rhs_evaluations;
+  s.jacobian_evaluations += b.jacobian_evaluations;
+  s.linear_setups += b.linear_setups;
+  s.nonlinear_iterations += b.nonlinear_iterations;
+  s.nonlinear_failures += b.nonlinear_failures;
+  s.error_test_failures += b.error_test_failures;
+  s.located_events = impl_->events;
+  return s;
+}
+
+Statistics Integrator::Impl::counters() const {
+  const Impl& m = *this;
   Statistics s;
   if (m.cvode) {
     CVodeGetNumSteps(m.cvode, &s.steps);
@@ -202,7 +230,6 @@ Statistics Integrator::statistics() const {
     CVodeGetNumErrTestFails(m.cvode, &s.error_test_failures);
     CVodeGetLastStep(m.cvode, &s.last_step_s);
     CVodeGetLastOrder(m.cvode, &s.last_order);
-    s.located_events = m.events;
   } else {
     ERKStepGetNumSteps(m.erk, &s.steps);
     long fe = 0;

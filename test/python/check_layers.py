@@ -9,17 +9,21 @@ import xml.etree.ElementTree as ET
 
 # layer folder -> forbidden include patterns (regex on the included path)
 FORBIDDEN = {
-    "model": [r"^ros/", r"^rosbag/", r"^sundials/", r"^cvode/", r"^arkode/", r"^yaml-cpp/",
+    "model": [r"^ros/", r"^rosbag/", r"^sundials/", r"^cvode/", r"^arkode/", r"^nvector/",
+              r"^sunmatrix/", r"^sunlinsol/", r"^yaml-cpp/", r"^std_msgs/", r"^nlohmann/",
               r"^valvetrain_hil/(config|solver|ros|runtime|can|output|analysis)/",
-              r"^(fstream|iostream)$", r"^valvetrain_hil/[A-Z]\w*\.h$"],
-    "config": [r"^ros/", r"^rosbag/", r"^sundials/", r"^cvode/",
+              r"^(fstream|iostream|cstdio|stdio\.h)$", r"^valvetrain_hil/[A-Z]\w*\.h$", r"\.\./"],
+    "config": [r"^ros/", r"^rosbag/", r"^sundials/", r"^cvode/", r"^arkode/", r"^nvector/",
+               r"^sunmatrix/", r"^sunlinsol/", r"^std_msgs/", r"\.\./",
                r"^valvetrain_hil/(solver|ros|runtime|can)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
-    "solver": [r"^ros/", r"^rosbag/", r"^yaml-cpp/", r"^valvetrain_hil/(config|ros|runtime|can)/"],
+    "solver": [r"^ros/", r"^rosbag/", r"^yaml-cpp/", r"^std_msgs/", r"\.\./",
+               r"^valvetrain_hil/(config|ros|runtime|can)/"],
     "analysis": [r"^ros/", r"^rosbag/", r"^sundials/", r"^yaml-cpp/",
                  r"^valvetrain_hil/(ros|runtime|can)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
     "output": [r"^ros/", r"^rosbag/", r"^sundials/", r"^yaml-cpp/",
                r"^valvetrain_hil/(ros|runtime|can|config)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
-    "runtime": [r"^ros/", r"^rosbag/", r"^valvetrain_hil/ros/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
+    "runtime": [r"^ros/", r"^rosbag/", r"^std_msgs/", r"^yaml-cpp/", r"^valvetrain_hil/ros/",
+                r"^valvetrain_hil/[A-Z]\w*\.h$", r"\.\./"],
     "can": [r"^ros/", r"^rosbag/", r"^valvetrain_hil/(model|ros|runtime)/"],
     "ros": [r"^sundials/", r"^cvode/"],
 }

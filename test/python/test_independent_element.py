@@ -15,13 +15,15 @@ RATE = 20000.0
 
 
 def rigid_shaft_config(tmp_path):
-    """The shipped engine with the shaft and journals 10^4 times stiffer: deflections of
-    0.1 nm, a rigid shaft for the element."""
+    """The shipped engine with the shaft and journals 10^4 times stiffer: deflections of a
+    few nanometres, a rigid shaft for the element."""
     text = CONFIG.read_text()
-    text = text.replace("youngs_modulus_Pa: 2.1e11, shear_modulus_Pa: 8.1e10",
-                        "youngs_modulus_Pa: 2.1e15, shear_modulus_Pa: 8.1e14")
-    text = re.sub(r"stiffness_y_N_m: 2.0e8, stiffness_z_N_m: 2.0e8",
-                  "stiffness_y_N_m: 2.0e12, stiffness_z_N_m: 2.0e12", text)
+    material = "youngs_modulus_Pa: 2.1e11, shear_modulus_Pa: 8.1e10"
+    assert text.count(material) == 1, "the shipped camshaft material line changed"
+    text = text.replace(material, "youngs_modulus_Pa: 2.1e15, shear_modulus_Pa: 8.1e14")
+    text, n = re.subn(r"stiffness_y_N_m: 2.0e8, stiffness_z_N_m: 2.0e8",
+                      "stiffness_y_N_m: 2.0e12, stiffness_z_N_m: 2.0e12", text)
+    assert n == 3, "expected three journals to stiffen"
     path = tmp_path / "rigid.yaml"
     path.write_text(text)
     return path
@@ -40,6 +42,9 @@ def test_cpp_reference_agrees_with_independent_scipy_model(tmp_path):
                    "--rtol", 1e-8, "--start-angle-rad", START, "--out", out, check=True)
     cols = read_csv(out)
     t = cols["time_s"]
+    # The premise: the shaft is rigid for the element (deflection at the cam below 10 nm,
+    # under 0.5 % of the cam contact's own deflection of about 3 um at 1 kN).
+    assert np.abs(cols["In.2.deflection_normal_m"]).max() < 1e-8
     normal_py, accel_py = simulate(str(cfg), "In.2", RPM, START, t)
     normal_cpp, accel_cpp = cols["In.2.normal_force_N"], cols["In.2.valve_accel_mps2"]
     # Compare over the event (valve open or its contact loaded).

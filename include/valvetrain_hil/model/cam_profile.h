@@ -50,14 +50,27 @@ class CamProfile {
 /// Standard results (e.g. Rothbart, Cam Design Handbook, ch. 5; Dowson & Higginson):
 /// contact offset e = s', radius of curvature rho = r_b + s + s'', entraining speed
 /// u_m = omega (r_b + s + 2 s'') / 2, sliding speed u_s = omega (r_b + s).
-struct FlatTappetKinematics {
-  double contact_offset_m = 0.0;
-  double radius_of_curvature_m = 0.0;
-  double entraining_velocity_m_s = 0.0;
-  double sliding_velocity_m_s = 0.0;
+/// Written for any scalar type T (double, or an automatic-differentiation type).
+template <typename T>
+struct FlatTappetKinematicsT {
+  T contact_offset_m{};
+  T radius_of_curvature_m{};
+  T entraining_velocity_m_s{};
+  T sliding_velocity_m_s{};
 };
+using FlatTappetKinematics = FlatTappetKinematicsT<double>;
 
-FlatTappetKinematics flat_tappet_kinematics(const CamLift& lift, double base_circle_radius_m,
-                                            double omega_rad_s);
+template <typename T>
+FlatTappetKinematicsT<T> flat_tappet_kinematics(const T& s, const T& s1, const T& s2,
+                                                double base_circle_radius_m, const T& omega) {
+  const double rb = base_circle_radius_m;
+  return {s1, rb + s + s2, 0.5 * omega * (rb + s + 2.0 * s2), omega * (rb + s)};
+}
+
+inline FlatTappetKinematics flat_tappet_kinematics(const CamLift& l, double base_circle_radius_m,
+                                                   double omega_rad_s) {
+  return flat_tappet_kinematics<double>(l.lift_m, l.velocity_m_rad, l.pseudo_accel_m_rad2,
+                                        base_circle_radius_m, omega_rad_s);
+}
 
 }  // namespace valvetrain_hil::model

@@ -21,12 +21,14 @@
 //  - viscous friction: tau = eta u_s / h with the Barus viscosity eta0 exp(alpha p_m) at the
 //    mean Hertzian pressure p_m = F_n / A, limited smoothly by the limiting shear stress:
 //    tau_L tanh(tau / tau_L); F_v = tau A;
-//  - friction force on the cam F_f = F_b + F_v (opposing its sliding u_s = omega (r_b + s));
+//  - friction force on the cam F_f = F_b sign(u_s) + F_v (opposing its sliding
+//    u_s = omega (r_b + s); sign smoothed over 1 mm/s; the Barus exponent capped at 40);
 //  - cam torque T = F_n e + F_f (r_b + s), e = s'.
 #pragma once
 
 #include "valvetrain_hil/model/cam_profile.h"
 #include "valvetrain_hil/model/contact_law.h"
+#include "valvetrain_hil/model/ehl_line_contact.h"
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
@@ -93,9 +95,10 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
                cf.d_force_d_rate * (d_rate - value_of(d_rate));
 
   const double rb = p.base_circle_radius_m;
-  const T rho = rb + s + s2;
-  const T u_m = 0.5 * w * (rb + s + 2.0 * s2);
-  const T u_s = w * (rb + s);
+  const FlatTappetKinematicsT<T> kin = flat_tappet_kinematics<T>(s, s1, s2, rb, w);
+  const T& rho = kin.radius_of_curvature_m;
+  const T& u_m = kin.entraining_velocity_m_s;
+  const T& u_s = kin.sliding_velocity_m_s;
   CamTappetResult<T> r;
   r.normal_force = fn;
   r.entraining_velocity_m_s = value_of(u_m);
@@ -115,10 +118,8 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
   const double e_red = p.reduced_modulus_Pa, eta0 = p.viscosity_Pa_s;
   const T w_line = fn / p.length_m;
   // Steady film (Dowson-Higginson), capped as the load vanishes.
-  const T u_abs = u_m >= 0.0 ? u_m : T(-u_m);
-  const T h_dh_raw = rho * 2.65 * pow(eta0 * u_abs / (e_red * rho) + 1e-30, 0.70) *
-                     pow(p.pressure_viscosity_1_Pa * e_red, 0.54) *
-                     pow(w_line / (e_red * rho), -0.13);
+  const T h_dh_raw = dowson_higginson_min_film<T>(fn, u_m, rho, p.length_m, e_red, eta0,
+                                                  p.pressure_viscosity_1_Pa);
   const T h_dh = h_dh_raw < p.max_film_m ? h_dh_raw : T(p.max_film_m);
   r.film_dh_m = value_of(h_dh);
   const T v_sq = w_line * pow(h, 1.5) / (3.0 * std::sqrt(2.0) * M_PI * eta0 * pow(rho, 1.5));
@@ -136,10 +137,15 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
           std::sqrt(p.sigma_over_beta) * e_red * area * f52;
     if (value_of(w_a) > value_of(fn)) w_a = fn;
   }
+  // Barus exponent capped at 40 (a factor 2e17): beyond that the shear is at its limit anyway,
+  // and an uncapped exponential overflows where the radius of curvature nearly vanishes.
   const T p_mean = fn / area;
-  const T tau = eta0 * exp(p.pressure_viscosity_1_Pa * p_mean) * u_s / h;
+  T barus = p.pressure_viscosity_1_Pa * p_mean;
+  if (value_of(barus) > 40.0) barus = T(40.0);
+  const T tau = eta0 * exp(barus) * u_s / h;
   const T tau_lim = p.limiting_shear_stress_Pa * tanh(tau / p.limiting_shear_stress_Pa);
-  r.friction_force = p.boundary_friction * w_a + tau_lim * area;
+  // Boundary friction opposes the sliding too: a smooth sign of u_s (1 mm/s wide).
+  r.friction_force = p.boundary_friction * w_a * tanh(u_s / 1e-3) + tau_lim * area;
   r.cam_torque = fn * s1 + r.friction_force * (rb + s);
   return r;
 }

@@ -10,6 +10,8 @@
 // the squeeze-film term that keeps the film there belongs to the dynamic contact model.
 #pragma once
 
+#include <cmath>
+
 namespace valvetrain_hil::model {
 
 /// Reduced (effective) modulus E' [Pa] of two elastic bodies.
@@ -25,8 +27,21 @@ struct LineContact {
   double pressure_viscosity_1_Pa = 0.0;  ///< alpha
 };
 
-/// Dowson-Higginson minimum film thickness [m]; NaN where the law does not apply
-/// (load, radius or length not positive).
+/// Dowson-Higginson minimum film thickness [m] for any scalar type T (double, or an
+/// automatic-differentiation type); load and radius must be positive. A vanishing u_m gives a
+/// vanishing film (the 1e-30 keeps the derivative finite there).
+template <typename T>
+T dowson_higginson_min_film(const T& load_N, const T& entraining_velocity_m_s, const T& radius_m,
+                            double length_m, double reduced_modulus_Pa, double viscosity_Pa_s,
+                            double pressure_viscosity_1_Pa) {
+  using std::pow;
+  const T u_abs = entraining_velocity_m_s >= 0.0 ? entraining_velocity_m_s : T(-entraining_velocity_m_s);
+  const T er = reduced_modulus_Pa * radius_m;
+  return radius_m * 2.65 * pow(viscosity_Pa_s * u_abs / er + 1e-30, 0.70) *
+         pow(pressure_viscosity_1_Pa * reduced_modulus_Pa, 0.54) * pow(load_N / (er * length_m), -0.13);
+}
+
+/// The same for doubles; NaN where the law does not apply (load, radius or length not positive).
 double dowson_higginson_min_film(const LineContact& c);
 
 }  // namespace valvetrain_hil::model
