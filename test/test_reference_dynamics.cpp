@@ -209,3 +209,31 @@ TEST(ReferenceDynamics, LossOfContactDurationMatchesAnEventLocatedRun) {
   EXPECT_NEAR(smooth / located, 1.0, 0.02) << "smooth " << smooth << " s, event-located " << located << " s";
   std::printf("loss of contact: smooth law %.6f s, event-located %.6f s (%ld events)\n", smooth, located, events);
 }
+
+TEST(ReferenceDynamics, MeanDriveTorqueEqualsMeanCamTorque) {
+  // Over a cam revolution at constant speed the drive supplies what the cams take: the mean
+  // drive torque equals the mean of the cam torques (the torsional energy stored comes back),
+  // for the prescribed input and for a compliant drive (gear or belt stiffness and inertia).
+  auto e = shipped();
+  auto mean_torques = [&](const EngineParameters& eng) {
+    double drive = 0, cams = 0;
+    int n = 0;
+    run(eng, {"In.2", "Ex.2"}, SpeedProfile::constant(rpm(700), 0.0), 60.0 / 700.0, 10000, 1e-6,
+        [&](const Sample& s, const std::vector<double>&) {
+          drive += s.drive_torque_Nm;
+          for (const auto& el : s.elements) cams += el.cam_torque_Nm;
+          ++n;
+        });
+    return std::pair{drive / n, cams / n};
+  };
+  const auto [drive, cams] = mean_torques(e);
+  EXPECT_GT(std::abs(cams), 0.05);  // friction makes the mean positive
+  EXPECT_NEAR(drive, cams, 0.03 * std::abs(cams) + 0.01);
+  auto compliant = e;
+  compliant.camshaft.drive = {DriveType::Compliant, 5e4, 2.0, 0.01};
+  const auto [drive_c, cams_c] = mean_torques(compliant);
+  EXPECT_NEAR(drive_c, cams_c, 0.03 * std::abs(cams_c) + 0.01);
+  EXPECT_NEAR(cams_c, cams, 0.05 * std::abs(cams) + 0.01);
+  std::printf("mean torque over a revolution: prescribed drive %.4f N m (cams %.4f), compliant %.4f N m (cams %.4f)\n",
+              drive, cams, drive_c, cams_c);
+}

@@ -250,25 +250,14 @@ void ReferenceModel::forces(double t, const double* y, double* f, double* film_r
           }
     }
     // Cam-tappet contact at the local cam angle.
-    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
-    const int xt = el.offset + ValveTrainElement::kTappet;
-    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
-    const double phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
-    CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
-    if (lift_scale_ != 1.0) {
-      lift.lift_m *= lift_scale_;
-      lift.velocity_m_rad *= lift_scale_;
-      lift.pseudo_accel_m_rad2 *= lift_scale_;
-      lift.jerk_m_rad3 *= lift_scale_;
-    }
-    const double wn = el.cos_a * q[yq] + el.sin_a * q[zq];
-    const double wn_rate = el.cos_a * v[yq] + el.sin_a * v[zq];
+    const CamContactState st = cam_state(el, drive.angle_rad, y);
+    const int yq = st.yq, zq = st.zq, xt = st.xt;
+    const CamLift& lift = st.lift;
+    const double phi_rate = st.phi_rate, wn = st.wn, wn_rate = st.wn_rate;
     const int fi = 2 * nq_ + i;
     double fn, ff, torque;
     if (!jac) {
-      const auto r = cam_tappet_contact<double>(el.cam, lift, 0.0, phi_rate, wn, wn_rate, q[xt],
-                                                v[xt], film[i], drive.speed_rad_s,
-                                                quasi_static_ ? 0.0 : 1.0);
+      const auto r = cam_contact(el, st, y, film[i], drive.speed_rad_s);
       fn = r.normal_force;
       ff = r.friction_force;
       torque = r.cam_torque;
@@ -351,14 +340,40 @@ bool ReferenceModel::jacobian(double t, const double* y, double* values) {
   return true;
 }
 
+ReferenceModel::CamContactState ReferenceModel::cam_state(const Element& el, double angle,
+                                                          const double* y) const {
+  const double* q = y;
+  const double* v = y + nq_;
+  CamContactState st;
+  st.yq = 2 * el.node;
+  st.zq = 2 * nodes_ + 2 * el.node;
+  st.xt = el.offset + ValveTrainElement::kTappet;
+  st.phi = el.tors >= 0 ? q[el.tors] : 0.0;
+  st.phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
+  st.lift = el.profile->at(angle + st.phi - el.lobe_centre_rad);
+  if (lift_scale_ != 1.0) {  // only while the initial state is continued from zero lift
+    st.lift.lift_m *= lift_scale_;
+    st.lift.velocity_m_rad *= lift_scale_;
+    st.lift.pseudo_accel_m_rad2 *= lift_scale_;
+    st.lift.jerk_m_rad3 *= lift_scale_;
+  }
+  st.wn = el.cos_a * q[st.yq] + el.sin_a * q[st.zq];
+  st.wn_rate = el.cos_a * v[st.yq] + el.sin_a * v[st.zq];
+  st.wt = -el.sin_a * q[st.yq] + el.cos_a * q[st.zq];
+  return st;
+}
+
+CamTappetResult<double> ReferenceModel::cam_contact(const Element& el, const CamContactState& st,
+                                                    const double* y, double film, double omega) const {
+  return cam_tappet_contact<double>(el.cam, st.lift, 0.0, st.phi_rate, st.wn, st.wn_rate, y[st.xt],
+                                    y[nq_ + st.xt], film, omega, quasi_static_ ? 0.0 : 1.0);
+}
+
 void ReferenceModel::roots(double t, const double* y, double* g) const {
   const DriveState drive = speed_.at(t);
   for (int i = 0; i < ne_; ++i) {
-    const Element& el = elements_[static_cast<std::size_t>(i)];
-    const double phi = el.tors >= 0 ? y[el.tors] : 0.0;
-    const double s = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad).lift_m;
-    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
-    g[i] = s + el.cos_a * y[yq] + el.sin_a * y[zq] - y[el.offset + ValveTrainElement::kTappet];
+    const CamContactState st = cam_state(elements_[static_cast<std::size_t>(i)], drive.angle_rad, y);
+    g[i] = st.lift.lift_m + st.wn - y[st.xt];
   }
 }
 
@@ -494,17 +509,10 @@ void ReferenceModel::output(double t, const double* y, const double* ydot, Sampl
   for (int i = 0; i < ne_; ++i) {
     const Element& el = elements_[static_cast<std::size_t>(i)];
     ElementSample& o = out.elements[static_cast<std::size_t>(i)];
-    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
-    const int xt = el.offset + ValveTrainElement::kTappet;
-    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
-    const double phi_rate = el.tors >= 0 ? v[el.tors] : 0.0;
-    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
-    const double wn = el.cos_a * q[yq] + el.sin_a * q[zq];
-    const double wt = -el.sin_a * q[yq] + el.cos_a * q[zq];
-    const auto r = cam_tappet_contact<double>(el.cam, lift, 0.0, phi_rate, wn,
-                                              el.cos_a * v[yq] + el.sin_a * v[zq], q[xt], v[xt],
-                                              y[2 * nq_ + i], drive.speed_rad_s);
-    o.lift_kin_m = lift.lift_m;
+    const CamContactState st = cam_state(el, drive.angle_rad, y);
+    const int xt = st.xt;
+    const auto r = cam_contact(el, st, y, y[2 * nq_ + i], drive.speed_rad_s);
+    o.lift_kin_m = st.lift.lift_m;
     o.tappet_disp_m = q[xt];
     o.normal_force_N = r.normal_force;
     o.friction_force_N = r.friction_force;
@@ -538,9 +546,9 @@ void ReferenceModel::output(double t, const double* y, const double* ydot, Sampl
     o.valve_disp_m = q[xv];
     o.valve_vel_m_s = v[xv];
     o.valve_accel_mps2 = ydot[nq_ + xv];
-    o.deflection_normal_m = wn;
-    o.deflection_tangential_m = wt;
-    o.angular_deviation_rad = phi;
+    o.deflection_normal_m = st.wn;
+    o.deflection_tangential_m = st.wt;
+    o.angular_deviation_rad = st.phi;
   }
 }
 
@@ -563,20 +571,12 @@ std::string ReferenceModel::describe_state(int index) const {
 }
 
 std::vector<double> ReferenceModel::steady_films(double t, const double* y) const {
-  const double* q = y;
-  const double* v = y + nq_;
   const DriveState drive = speed_.at(t);
   std::vector<double> out;
   for (int i = 0; i < ne_; ++i) {
     const Element& el = elements_[static_cast<std::size_t>(i)];
-    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
-    const int xt = el.offset + ValveTrainElement::kTappet;
-    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
-    const CamLift lift = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad);
-    const auto r = cam_tappet_contact<double>(
-        el.cam, lift, 0.0, el.tors >= 0 ? v[el.tors] : 0.0, el.cos_a * q[yq] + el.sin_a * q[zq],
-        el.cos_a * v[yq] + el.sin_a * v[zq], q[xt], v[xt], y[2 * nq_ + i], drive.speed_rad_s);
-    out.push_back(r.film_dh_m);
+    out.push_back(cam_contact(el, cam_state(el, drive.angle_rad, y), y, y[2 * nq_ + i],
+                              drive.speed_rad_s).film_dh_m);
   }
   return out;
 }
@@ -593,12 +593,8 @@ double ReferenceModel::energy(double t, const double* y) const {
       for (const auto& [j, aj] : c.a) d += aj * q[j];
       e += contact_energy(c.law, d);
     }
-    const DriveState drive = speed_.at(t);
-    const double phi = el.tors >= 0 ? q[el.tors] : 0.0;
-    const double s = el.profile->at(drive.angle_rad + phi - el.lobe_centre_rad).lift_m;
-    const int yq = 2 * el.node, zq = 2 * nodes_ + 2 * el.node;
-    const double d = s + el.cos_a * q[yq] + el.sin_a * q[zq] - q[el.offset + ValveTrainElement::kTappet];
-    e += contact_energy(el.cam.law, d);
+    const CamContactState st = cam_state(el, speed_.at(t).angle_rad, y);
+    e += contact_energy(el.cam.law, st.lift.lift_m + st.wn - q[st.xt]);
   }
   return e;
 }

@@ -86,6 +86,16 @@ class ReferenceModel : public OdeSystem {
  private:
   struct Element;
   struct JacobianSink;
+  /// Where an element's cam contact is: the lift at the locally twisted cam angle and the
+  /// shaft's motion along and across the tappet axis at the cam.
+  struct CamContactState {
+    int yq = 0, zq = 0, xt = 0;  ///< q indices: bending y and z at the cam node, the tappet
+    double phi = 0, phi_rate = 0, wn = 0, wn_rate = 0, wt = 0;
+    CamLift lift;
+  };
+  CamContactState cam_state(const Element& el, double angle_rad, const double* y) const;
+  CamTappetResult<double> cam_contact(const Element& el, const CamContactState& st,
+                                      const double* y, double film, double omega) const;
   void forces(double t, const double* y, double* f, double* film_rate, JacobianSink* jac) const;
   int torsion_index(int node) const;  ///< q index of a node's torsion DOF, -1 if prescribed
   std::vector<double> steady_films(double t, const double* y) const;
