@@ -14,6 +14,19 @@
 
 namespace valvetrain_hil::solver {
 
+namespace {
+/// Adds the counters of b to a (not the last step and order, which are a's).
+void accumulate(Statistics& a, const Statistics& b) {
+  a.steps += b.steps;
+  a.rhs_evaluations += b.rhs_evaluations;
+  a.jacobian_evaluations += b.jacobian_evaluations;
+  a.linear_setups += b.linear_setups;
+  a.nonlinear_iterations += b.nonlinear_iterations;
+  a.nonlinear_failures += b.nonlinear_failures;
+  a.error_test_failures += b.error_test_failures;
+}
+}  // namespace
+
 Method method_from_name(const std::string& n) {
   if (n == "cvode-bdf") return Method::CvodeBdf;
   if (n == "cvode-adams") return Method::CvodeAdams;
@@ -174,15 +187,7 @@ void Integrator::advance(double t_out, double* y, double* ydot) {
   while (flag == CV_ROOT_RETURN && m.cvode) {
     ++m.events;
     if (m.restart_at_roots) {
-      const Statistics now = m.counters();
-      auto& b = m.before_restarts;
-      b.steps += now.steps;
-      b.rhs_evaluations += now.rhs_evaluations;
-      b.jacobian_evaluations += now.jacobian_evaluations;
-      b.linear_setups += now.linear_setups;
-      b.nonlinear_iterations += now.nonlinear_iterations;
-      b.nonlinear_failures += now.nonlinear_failures;
-      b.error_test_failures += now.error_test_failures;
+      accumulate(m.before_restarts, m.counters());
       const int rf = CVodeReInit(m.cvode, t_reached, m.y);
       if (rf < 0) throw SolverError("CVodeReInit failed at an event: " + m.last_message, t_reached, rf);
     }
@@ -205,14 +210,7 @@ void Integrator::advance(double t_out, double* y, double* ydot) {
 
 Statistics Integrator::statistics() const {
   Statistics s = impl_->counters();
-  const Statistics& b = impl_->before_restarts;
-  s.steps += b.steps;
-  s.rhs_evaluations += b.rhs_evaluations;
-  s.jacobian_evaluations += b.jacobian_evaluations;
-  s.linear_setups += b.linear_setups;
-  s.nonlinear_iterations += b.nonlinear_iterations;
-  s.nonlinear_failures += b.nonlinear_failures;
-  s.error_test_failures += b.error_test_failures;
+  accumulate(s, impl_->before_restarts);
   s.located_events = impl_->events;
   return s;
 }
