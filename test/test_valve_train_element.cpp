@@ -73,7 +73,9 @@ TEST(ValveTrainElement, OverallModeIsPickedByShapeNotByNumber) {
   ASSERT_GE(modes.overall_mode_index, 0);
   // The spring's surge modes (421, 843, 1264 Hz) are not the overall mode even when close.
   for (const double s : modes.spring_surge_hz) {
-    if (s < 2000) EXPECT_GT(std::abs(modes.overall_mode_hz - s), 1.0);
+    if (s < 2000) {
+      EXPECT_GT(std::abs(modes.overall_mode_hz - s), 1.0);
+    }
   }
   // The default configuration is calibrated to the seed's measured 735 Hz (within 3 %).
   EXPECT_NEAR(modes.overall_mode_hz / 735.0, 1.0, 0.03) << modes.overall_mode_hz;
