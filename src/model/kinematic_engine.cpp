@@ -62,7 +62,7 @@ void KinematicEngine::sample(double t, double theta0, double omega, Sample& out)
     o.entraining_velocity_m_s = kin.entraining_velocity_m_s;
     o.contact_offset_m = kin.contact_offset_m;
     o.film_thickness_m =
-        o.normal_force_N > kFilmLoadFloor_N
+        o.normal_force_N > kFilmReportLoadFloor_N
             ? dowson_higginson_min_film({o.normal_force_N, kin.entraining_velocity_m_s,
                                          kin.radius_of_curvature_m, el.cam.width_m,
                                          reduced_modulus_Pa_, viscosity_Pa_s_,

@@ -517,7 +517,7 @@ void ReferenceModel::output(double t, const double* y, const double* ydot, Sampl
     o.normal_force_N = r.normal_force;
     o.friction_force_N = r.friction_force;
     o.cam_torque_Nm = r.cam_torque;
-    o.film_thickness_m = r.normal_force > kFilmLoadFloor_N ? y[2 * nq_ + i] : NAN;
+    o.film_thickness_m = r.normal_force > kFilmReportLoadFloor_N ? y[2 * nq_ + i] : NAN;
     o.entraining_velocity_m_s = r.entraining_velocity_m_s;
     o.contact_offset_m = r.contact_offset_m;
     const auto& conns = el.model->connections();

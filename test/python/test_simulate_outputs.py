@@ -168,7 +168,7 @@ def test_film_only_when_loaded(simulated_run):
     col = {h: data[:, i] for i, h in enumerate(header)}
     for name in simulated_run["elements"]:
         f, h = col[f"{name}.normal_force_N"], col[f"{name}.film_thickness_m"]
-        floor = 50.0  # ReferenceModel::kFilmLoadFloor_N
+        floor = 50.0  # model::kFilmReportLoadFloor_N
         assert np.isnan(h[f <= floor]).all()
         loaded = h[f > floor]
         assert loaded.size > 100

@@ -14,6 +14,11 @@
 
 namespace valvetrain_hil::model {
 
+/// Film thickness is reported only while the normal force exceeds this [N] (NaN otherwise):
+/// above the rocker's return preload that holds the tappet on the base circle, so film
+/// statistics cover the loaded arc.
+inline constexpr double kFilmReportLoadFloor_N = 50.0;
+
 /// Reduced (effective) modulus E' [Pa] of two elastic bodies.
 double reduced_modulus(double e1_Pa, double nu1, double e2_Pa, double nu2);
 

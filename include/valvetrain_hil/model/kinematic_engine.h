@@ -15,8 +15,6 @@ namespace valvetrain_hil::model {
 
 class KinematicEngine {
  public:
-  /// Normal forces below this floor count as an unloaded contact (film reported NaN).
-  static constexpr double kFilmLoadFloor_N = 10.0;
 
   /// @param active names of the elements to drive (display names, must exist in `engine`)
   /// @throws std::invalid_argument for an unknown element name

@@ -41,9 +41,6 @@ struct ReferenceModelOptions {
 
 class ReferenceModel : public OdeSystem {
  public:
-  /// Normal forces at or below this count as an unloaded contact (film reported NaN): above
-  /// the rocker return preload that holds the tappet on the base circle.
-  static constexpr double kFilmLoadFloor_N = 50.0;
 
   using Options = ReferenceModelOptions;
 
