@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace valvetrain_hil::cli {
@@ -62,9 +63,11 @@ std::optional<double> Arguments::number(const std::string& name, double lo) cons
   const double x = std::strtod(v->c_str(), &end);
   if (v->empty() || end != v->c_str() + v->size() || !std::isfinite(x))
     throw UsageError(name + " '" + *v + "' is not a number");
-  if (!(x > lo))
-    throw UsageError(name + " " + *v + " is out of range (expected a number above " +
-                     std::to_string(lo) + ")");
+  if (!(x > lo)) {
+    char bound[32];
+    std::snprintf(bound, sizeof bound, "%g", lo);
+    throw UsageError(name + " " + *v + " is out of range (expected a number above " + bound + ")");
+  }
   return x;
 }
 

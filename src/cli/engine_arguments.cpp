@@ -31,6 +31,7 @@ std::vector<std::string> active_elements(const Arguments& args, const config::Lo
     if (!known) throw UsageError("--active: '" + name + "' is not a cam in " + e.source);
     out.push_back(name);
   }
+  if (out.empty()) throw UsageError("--active '" + *list + "' names no cam (expected e.g. In.2,Ex.2)");
   return out;
 }
 

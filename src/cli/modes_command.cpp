@@ -30,7 +30,7 @@ const char* kHelp =
 std::vector<double> below(const std::vector<double>& f, double max_hz) {
   std::vector<double> out;
   for (const double x : f)
-    if (x > 1e-3 && x <= max_hz) out.push_back(x);
+    if (x > 1.0 && x <= max_hz) out.push_back(x);  // rigid-body modes of a free shaft: ~0 Hz
   return out;
 }
 

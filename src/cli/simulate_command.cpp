@@ -86,8 +86,9 @@ int run_simulate(const std::vector<std::string>& argv) {
   const double state_rate = args.number("--state-rate", 0.0).value_or(1000.0);
   const double ratio = sample_rate / state_rate;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-    throw UsageError("--state-rate " + std::to_string(state_rate) +
-                     " must divide --sample-rate " + std::to_string(sample_rate));
+    throw UsageError("--state-rate " + std::to_string(static_cast<long long>(state_rate)) +
+                     " Hz must divide --sample-rate " +
+                     std::to_string(static_cast<long long>(sample_rate)) + " Hz");
   runtime::ModelKind kind;
   solver::Settings settings;
   try {
