@@ -5,10 +5,12 @@
 
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/camshaft_fe.h"
+#include "valvetrain_hil/model/valve_train_element.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 using namespace valvetrain_hil;
 using namespace valvetrain_hil::model;
@@ -90,4 +92,42 @@ TEST(ModalReduction, RejectsAFreeStructure) {
   Eigen::MatrixXd m = Eigen::MatrixXd::Identity(2, 2), k(2, 2);
   k << 1, -1, -1, 1;
   EXPECT_THROW(modal_reduction(m, k, 100.0, {0}), std::invalid_argument);
+}
+
+TEST(ModalReduction, ValveTrainElementAtItsUnilateralContacts) {
+  // The element with the lash taken up and the valve off its seat, reduced at 4 kHz with
+  // residual flexibility along the three contacts that can open (cam-tappet, rocker-valve,
+  // valve seat): its 12 modes below the cut-off are the full chain's, and the quasi-static
+  // compression of each contact under forces at all three is exact.
+  const auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  const ValveTrainElement el(e.valve_trains[0]);
+  const Eigen::MatrixXd m = el.mass().asDiagonal();
+  const Eigen::MatrixXd k = el.stiffness(el.valve_open_set());
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(el.dof_count(), 3);
+  const int contacts[] = {ValveTrainElement::kCamTappet, ValveTrainElement::kRockerValve,
+                          ValveTrainElement::kValveSeat};
+  for (int j = 0; j < 3; ++j)
+    for (const auto& [dof, a] : el.connections()[static_cast<std::size_t>(contacts[j])].a) b(dof, j) = a;
+  const ModalBasis basis = modal_reduction(m, k, 4000.0, b);
+  EXPECT_EQ(basis.omega_rad_s.size(), 12);
+  const auto full = element_modes(el).frequencies_hz;
+  for (Eigen::Index i = 0; i < basis.omega_rad_s.size(); ++i)
+    EXPECT_NEAR(basis.omega_rad_s[i] / (2 * M_PI), full[static_cast<std::size_t>(i)], 1e-6 * full[static_cast<std::size_t>(i)]);
+  // Forces along the contacts (a spring pushes its DOFs along -a): f_q = -B g.
+  const Eigen::Vector3d g(800.0, 450.0, 120.0);
+  const Eigen::VectorXd exact = b.transpose() * k.ldlt().solve(-b * g);
+  const Eigen::VectorXd reduced = basis.static_response(-g);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(reduced[j], exact[j], 1e-9 * exact.cwiseAbs().maxCoeff()) << j;
+  // Without the residual part a contact's compression is mostly missing (measured: 77.5 % for
+  // the worst of the three; the contacts' own stiffness sits in modes far above the cut-off).
+  const Eigen::VectorXd modal_only = reduced - basis.residual_flexibility * -g;
+  double worst = 0;
+  for (int j = 0; j < 3; ++j) worst = std::max(worst, std::abs(modal_only[j] - exact[j]) / std::abs(exact[j]));
+  std::printf("element at 4 kHz: plain truncation misses up to %.1f %% of a contact's compression\n", 100 * worst);
+  EXPECT_GT(worst, 0.3);
+  // G_res is a flexibility: symmetric, positive semi-definite.
+  EXPECT_LT((basis.residual_flexibility - basis.residual_flexibility.transpose()).norm(),
+            1e-9 * basis.residual_flexibility.norm());
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(basis.residual_flexibility).eigenvalues().minCoeff(),
+            -1e-12 * basis.residual_flexibility.norm());
 }

@@ -8,17 +8,15 @@
 namespace valvetrain_hil::model {
 
 Eigen::VectorXd ModalBasis::static_response(const Eigen::VectorXd& f) const {
-  const auto n = static_cast<Eigen::Index>(attachment_dofs.size());
-  Eigen::MatrixXd phi_a(n, shapes.cols());
-  for (Eigen::Index i = 0; i < n; ++i) phi_a.row(i) = shapes.row(attachment_dofs[static_cast<std::size_t>(i)]);
-  const Eigen::VectorXd eta = (phi_a.transpose() * f).cwiseQuotient(omega_rad_s.cwiseAbs2());
-  return phi_a * eta + residual_flexibility * f;
+  const Eigen::MatrixXd phi_b = attachments.transpose() * shapes;  // r x m
+  const Eigen::VectorXd eta = (phi_b.transpose() * f).cwiseQuotient(omega_rad_s.cwiseAbs2());
+  return phi_b * eta + residual_flexibility * f;
 }
 
 ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, double cutoff_hz,
-                           const std::vector<int>& attachment) {
-  if (m.rows() != k.rows() || m.cols() != k.cols() || m.rows() != m.cols())
-    throw std::invalid_argument("modal reduction: M and K must be square and of one size");
+                           const Eigen::MatrixXd& b_att) {
+  if (m.rows() != k.rows() || m.cols() != k.cols() || m.rows() != m.cols() || b_att.rows() != k.rows())
+    throw std::invalid_argument("modal reduction: M, K and the attachments must agree in size");
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(k, m);
   if (es.info() != Eigen::Success) throw std::invalid_argument("modal reduction: eigensolver failed");
   if (!(es.eigenvalues()[0] > 0.0))
@@ -31,18 +29,19 @@ ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, d
   b.shapes = es.eigenvectors().leftCols(kept);  // Eigen normalises them to Phi^T M Phi = I
   b.omega_rad_s = es.eigenvalues().head(kept).cwiseSqrt();
   b.highest_dropped_hz = kept < es.eigenvalues().size() ? std::sqrt(es.eigenvalues()[kept]) / (2 * M_PI) : INFINITY;
-  b.attachment_dofs = attachment;
-  // G_res = K^-1 - Phi Lambda^-1 Phi^T on the attachment DOFs.
-  const auto n = static_cast<Eigen::Index>(attachment.size());
-  Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(k.rows(), n);
-  for (Eigen::Index i = 0; i < n; ++i) unit(attachment[static_cast<std::size_t>(i)], i) = 1.0;
-  const Eigen::MatrixXd full = k.ldlt().solve(unit);
-  Eigen::MatrixXd phi_a(n, kept);
-  for (Eigen::Index i = 0; i < n; ++i) phi_a.row(i) = b.shapes.row(attachment[static_cast<std::size_t>(i)]);
-  Eigen::MatrixXd full_a(n, n);
-  for (Eigen::Index i = 0; i < n; ++i) full_a.row(i) = full.row(attachment[static_cast<std::size_t>(i)]);
-  b.residual_flexibility = full_a - phi_a * b.omega_rad_s.cwiseAbs2().cwiseInverse().asDiagonal() * phi_a.transpose();
+  b.attachments = b_att;
+  // B^T G_res B = B^T K^-1 B - (B^T Phi) Lambda^-1 (Phi^T B)
+  const Eigen::MatrixXd full = b_att.transpose() * k.ldlt().solve(b_att);
+  const Eigen::MatrixXd phi_b = b_att.transpose() * b.shapes;
+  b.residual_flexibility = full - phi_b * b.omega_rad_s.cwiseAbs2().cwiseInverse().asDiagonal() * phi_b.transpose();
   return b;
+}
+
+ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, double cutoff_hz,
+                           const std::vector<int>& attachment) {
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(k.rows(), static_cast<Eigen::Index>(attachment.size()));
+  for (std::size_t i = 0; i < attachment.size(); ++i) b(attachment[i], static_cast<Eigen::Index>(i)) = 1.0;
+  return modal_reduction(m, k, cutoff_hz, b);
 }
 
 }  // namespace valvetrain_hil::model

@@ -18,18 +18,24 @@ namespace valvetrain_hil::model {
 struct ModalBasis {
   Eigen::MatrixXd shapes;           ///< n x m, mass-normalised (Phi^T M Phi = I)
   Eigen::VectorXd omega_rad_s;      ///< m retained natural frequencies, ascending
-  std::vector<int> attachment_dofs;  ///< where forces act (cam nodes)
-  Eigen::MatrixXd residual_flexibility;  ///< G_res on the attachment DOFs [m/N]
+  /// Where forces act: column j is the direction b_j of generalised force j (a unit vector on
+  /// a cam node's DOF, or a contact's coefficient vector a spanning several DOFs); the
+  /// displacement "at" attachment j is b_j . q.
+  Eigen::MatrixXd attachments;
+  Eigen::MatrixXd residual_flexibility;  ///< B^T G_res B [m/N]
   double highest_dropped_hz = 0.0;  ///< first natural frequency not retained
 
-  /// Static (or quasi-static) displacement at the attachment DOFs under forces f there:
-  /// the modal part plus the residual flexibility.
+  /// Static (or quasi-static) displacement at the attachments under generalised forces f
+  /// there: the modal part plus the residual flexibility.
   Eigen::VectorXd static_response(const Eigen::VectorXd& f_attachment) const;
 };
 
 /// Keeps the modes below cutoff_hz (at least one); K must be positive definite (the
 /// structure held: journals, a prescribed input).
 /// @throws std::invalid_argument if K is singular or the sizes disagree
+ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, double cutoff_hz,
+                           const Eigen::MatrixXd& attachments);
+/// The same with attachments at single DOFs.
 ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, double cutoff_hz,
                            const std::vector<int>& attachment_dofs);
 
