@@ -273,18 +273,27 @@ void ReferenceModel::forces(double t, const double* y, double* f, double* film_r
       torque = r.cam_torque.value();
       film_rate[i] = r.film_rate.value();
       // Local variable k -> global state columns with weights.
-      const auto columns = [&](int k) -> std::vector<std::pair<int, double>> {
+      // Local variable k -> at most two global state columns with weights (no allocation:
+      // this runs at every Jacobian evaluation).
+      struct Columns {
+        int n = 0;
+        std::pair<int, double> c[2];
+        const std::pair<int, double>* begin() const { return c; }
+        const std::pair<int, double>* end() const { return c + n; }
+      };
+      const auto columns = [&](int k) {
+        Columns out;
+        auto add = [&](int col, double w) { out.c[out.n++] = {col, w}; };
         switch (k) {
-          case kPhi: return el.tors >= 0 ? std::vector<std::pair<int, double>>{{el.tors, 1.0}}
-                                         : std::vector<std::pair<int, double>>{};
-          case kPhiRate: return el.tors >= 0 ? std::vector<std::pair<int, double>>{{nq_ + el.tors, 1.0}}
-                                             : std::vector<std::pair<int, double>>{};
-          case kWn: return {{yq, el.cos_a}, {zq, el.sin_a}};
-          case kWnRate: return {{nq_ + yq, el.cos_a}, {nq_ + zq, el.sin_a}};
-          case kXt: return {{xt, 1.0}};
-          case kXtRate: return {{nq_ + xt, 1.0}};
-          default: return {{fi, 1.0}};
+          case kPhi: if (el.tors >= 0) add(el.tors, 1.0); break;
+          case kPhiRate: if (el.tors >= 0) add(nq_ + el.tors, 1.0); break;
+          case kWn: add(yq, el.cos_a); add(zq, el.sin_a); break;
+          case kWnRate: add(nq_ + yq, el.cos_a); add(nq_ + zq, el.sin_a); break;
+          case kXt: add(xt, 1.0); break;
+          case kXtRate: add(nq_ + xt, 1.0); break;
+          default: add(fi, 1.0); break;
         }
+        return out;
       };
       const auto& dfn = r.normal_force.derivatives();
       const auto& dff = r.friction_force.derivatives();
@@ -324,15 +333,18 @@ bool ReferenceModel::rhs(double t, const double* y, double* ydot) {
 }
 
 bool ReferenceModel::jacobian(double t, const double* y, double* values) {
-  Eigen::SparseMatrix<double> j = jac_pattern_;
+  // Work space sized once (set-up), reused at every call.
+  Eigen::SparseMatrix<double>& j = jac_work_;
+  if (j.nonZeros() != jac_pattern_.nonZeros()) j = jac_pattern_;
   std::fill(j.valuePtr(), j.valuePtr() + j.nonZeros(), 0.0);
   for (int i = 0; i < nq_; ++i) j.coeffRef(i, nq_ + i) = 1.0;
   JacobianSink sink;
   sink.values = &j;
   sink.mass = &mass_;
   sink.nq = nq_;
-  std::vector<double> f(static_cast<std::size_t>(nq_)), h(static_cast<std::size_t>(ne_));
-  forces(t, y, f.data(), h.data(), &sink);
+  force_work_.resize(static_cast<std::size_t>(nq_));
+  film_work_.resize(static_cast<std::size_t>(ne_));
+  forces(t, y, force_work_.data(), film_work_.data(), &sink);
   if (j.nonZeros() != jac_pattern_.nonZeros()) return false;  // pattern violated
   std::copy(j.valuePtr(), j.valuePtr() + j.nonZeros(), values);
   for (Eigen::Index k = 0; k < j.nonZeros(); ++k)

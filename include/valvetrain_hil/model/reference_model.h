@@ -112,6 +112,8 @@ class ReferenceModel : public OdeSystem {
   Eigen::MatrixXd torsion_k_row0_, torsion_c_row0_;  // reaction at the input node
   std::vector<int> col_starts_, row_indices_;
   Eigen::SparseMatrix<double> jac_pattern_;
+  Eigen::SparseMatrix<double> jac_work_;           // jacobian()'s values, reused
+  std::vector<double> force_work_, film_work_;     // jacobian()'s scratch, reused
   OutputLayout layout_;
   mutable double lift_scale_ = 1.0;  ///< < 1 only during the initial-state continuation
   mutable bool quasi_static_ = false;  ///< true only while the initial state is solved
