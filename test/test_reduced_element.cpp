@@ -1,0 +1,108 @@
+// Reduced valve-train element (the real-time model's building block): with every mode kept it
+// must reproduce the reference model's element on a rigid shaft (the formulation - modal
+// coordinates, residual flexibility, contact corrections - is then exact); with the 4 kHz
+// cut-off the retained frequencies are the reference's.
+#include "valvetrain_hil/model/reduced_element.h"
+
+#include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/model/cam_profile.h"
+#include "valvetrain_hil/model/reference_model.h"
+#include "valvetrain_hil/solver/integrator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace valvetrain_hil;
+using namespace valvetrain_hil::model;
+
+namespace {
+EngineParameters rigid_shaft() {
+  auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  e.camshaft.material.youngs_modulus_Pa *= 1e4;
+  e.camshaft.material.shear_modulus_Pa *= 1e4;
+  for (auto& j : e.camshaft.journals) j.stiffness_y_N_m = j.stiffness_z_N_m = 2e12;
+  return e;
+}
+
+/// RK4 at step h on the reduced element driven by In.2's cam at omega; normal force per sample.
+std::vector<double> reduced_run(const EngineParameters& e, double cutoff, double h, double omega,
+                                double duration, double rate) {
+  const ReducedElement el(e.valve_trains[2], cutoff);
+  const CamProfile prof(e.profiles.at("inlet"));
+  const double centre = e.cams[2].lobe_centre_cam_angle_rad;
+  auto input = [&](double t, double& u, double& ud) {
+    const CamLift l = prof.at(omega * t - centre);
+    u = l.lift_m;
+    ud = l.velocity_m_rad * omega;
+  };
+  const int m = el.modes();
+  double u, ud;
+  input(0.0, u, ud);
+  Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m), a(m), k2(m), k3(m), k4(m);
+  std::vector<double> out;
+  const int per_sample = static_cast<int>(std::lround(1.0 / (rate * h)));
+  const int steps = static_cast<int>(std::lround(duration / h));
+  for (int s = 0; s <= steps; ++s) {
+    const double t = s * h;
+    input(t, u, ud);
+    const auto f = el.evaluate(x, v, u, ud, a);
+    if (s % per_sample == 0 && s > 0) out.push_back(f.contact_N[0]);
+    input(t + 0.5 * h, u, ud);
+    const Eigen::VectorXd x2 = x + 0.5 * h * v, v2 = v + 0.5 * h * a;
+    el.evaluate(x2, v2, u, ud, k2);
+    const Eigen::VectorXd x3 = x + 0.5 * h * v2, v3 = v + 0.5 * h * k2;
+    el.evaluate(x3, v3, u, ud, k3);
+    input(t + h, u, ud);
+    const Eigen::VectorXd x4 = x + h * v3, v4 = v + h * k3;
+    el.evaluate(x4, v4, u, ud, k4);
+    x += h / 6 * (v + 2 * v2 + 2 * v3 + v4);
+    v += h / 6 * (a + 2 * k2 + 2 * k3 + k4);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(ReducedElement, RetainsTheReferenceModesBelowTheCutOff) {
+  const auto e = rigid_shaft();
+  const ReducedElement el(e.valve_trains[2], 4000.0);
+  const auto full = element_modes(ValveTrainElement(e.valve_trains[2])).frequencies_hz;
+  ASSERT_EQ(el.modes(), 12);
+  for (int i = 0; i < el.modes(); ++i)
+    EXPECT_NEAR(el.basis().omega_rad_s[i] / (2 * M_PI), full[static_cast<std::size_t>(i)], 1e-6 * full[static_cast<std::size_t>(i)]);
+  EXPECT_LT(el.highest_retained_hz(), 4000.0);
+}
+
+TEST(ReducedElement, WithEveryModeItReproducesTheReferenceElement) {
+  // In.2 at 700 r/min on a rigid shaft over its lift event: the reduced element with all 26
+  // modes (RK4, 2 us) against the reference model (CVODE, rtol 1e-8).
+  const auto e = rigid_shaft();
+  const double omega = 700 * M_PI / 30, duration = 0.055, rate = 20000;
+  const auto reduced = reduced_run(e, 1e6, 2e-6, omega, duration, rate);
+  ReferenceModel ref(e, {"In.2"}, SpeedProfile::constant(omega, 0.0));
+  solver::Settings s;
+  s.relative_tolerance = 1e-8;
+  auto y = ref.initial_state(0.0);
+  std::vector<double> ydot(y.size());
+  solver::Integrator integ(ref, 0.0, y, s);
+  Sample out;
+  double sum_sq = 0, diff_sq = 0, peak_ref = 0, peak_red = 0;
+  for (std::size_t k = 0; k < reduced.size(); ++k) {
+    const double t = (k + 1) / rate;
+    integ.advance(t, y.data(), ydot.data());
+    ref.output(t, y.data(), ydot.data(), out);
+    // Over the lift event (lash taken up); after the valve seats, the tappet's rattle on the
+    // rocker preload is sensitive to any perturbation (README), as it is between tolerances.
+    if (out.elements[0].lift_kin_m < 0.2e-3) continue;
+    const double fr = out.elements[0].normal_force_N;
+    sum_sq += fr * fr;
+    diff_sq += (fr - reduced[k]) * (fr - reduced[k]);
+    peak_ref = std::max(peak_ref, fr);
+    peak_red = std::max(peak_red, reduced[k]);
+  }
+  const double rms_diff = std::sqrt(diff_sq / sum_sq);
+  std::printf("reduced element with every mode: normal force RMS difference %.4f %%, peak %.1f vs %.1f N\n",
+              100 * rms_diff, peak_red, peak_ref);
+  EXPECT_LT(rms_diff, 0.01);
+  EXPECT_NEAR(peak_red / peak_ref, 1.0, 0.005);
+}
