@@ -52,15 +52,13 @@ int main(int argc, char** argv) {
       };
       double u, ud;
       input(0, u, ud);
-      Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m), a(m), k2(m), k3(m), k4(m);
+      Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m);
       const int per = static_cast<int>(std::lround(1 / (rate * h)));
       const int steps = static_cast<int>(std::lround(duration / h));
       double peak_red = 0, peak_ref = 0, ss = 0, ds = 0;
       const auto t0 = std::chrono::steady_clock::now();
       for (int s = 0; s < steps; ++s) {
-        const double t = s * h;
-        input(t, u, ud);
-        const auto f = el.evaluate(x, v, u, ud, a);
+        const auto f = el.rk4_step(s * h, h, input, x, v);
         if (s % per == 0 && s > 0 && s / per - 1 < n) {
           const int k = s / per - 1;
           if (lift[k] > 0.2e-3) {
@@ -70,16 +68,6 @@ int main(int argc, char** argv) {
             peak_red = std::max(peak_red, f.contact_N[0]);
           }
         }
-        input(t + 0.5 * h, u, ud);
-        const Eigen::VectorXd x2 = x + 0.5 * h * v, v2 = v + 0.5 * h * a;
-        el.evaluate(x2, v2, u, ud, k2);
-        const Eigen::VectorXd x3 = x + 0.5 * h * v2, v3 = v + 0.5 * h * k2;
-        el.evaluate(x3, v3, u, ud, k3);
-        input(t + h, u, ud);
-        const Eigen::VectorXd x4 = x + h * v3, v4 = v + h * k3;
-        el.evaluate(x4, v4, u, ud, k4);
-        x += h / 6 * (v + 2 * v2 + 2 * v3 + v4);
-        v += h / 6 * (a + 2 * k2 + 2 * k3 + k4);
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("%10.0f %7d %10.1f %12.2f %14.2f %12.1f\n", cutoff, m, h * 1e6,

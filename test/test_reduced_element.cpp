@@ -39,25 +39,13 @@ std::vector<double> reduced_run(const EngineParameters& e, double cutoff, double
   const int m = el.modes();
   double u, ud;
   input(0.0, u, ud);
-  Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m), a(m), k2(m), k3(m), k4(m);
+  Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m);
   std::vector<double> out;
   const int per_sample = static_cast<int>(std::lround(1.0 / (rate * h)));
   const int steps = static_cast<int>(std::lround(duration / h));
   for (int s = 0; s <= steps; ++s) {
-    const double t = s * h;
-    input(t, u, ud);
-    const auto f = el.evaluate(x, v, u, ud, a);
+    const auto f = el.rk4_step(s * h, h, input, x, v);
     if (s % per_sample == 0 && s > 0) out.push_back(f.contact_N[0]);
-    input(t + 0.5 * h, u, ud);
-    const Eigen::VectorXd x2 = x + 0.5 * h * v, v2 = v + 0.5 * h * a;
-    el.evaluate(x2, v2, u, ud, k2);
-    const Eigen::VectorXd x3 = x + 0.5 * h * v2, v3 = v + 0.5 * h * k2;
-    el.evaluate(x3, v3, u, ud, k3);
-    input(t + h, u, ud);
-    const Eigen::VectorXd x4 = x + h * v3, v4 = v + h * k3;
-    el.evaluate(x4, v4, u, ud, k4);
-    x += h / 6 * (v + 2 * v2 + 2 * v3 + v4);
-    v += h / 6 * (a + 2 * k2 + 2 * k3 + k4);
   }
   return out;
 }

@@ -80,6 +80,26 @@ ReducedElement::Forces ReducedElement::evaluate(const Eigen::VectorXd& eta, cons
   return out;
 }
 
+ReducedElement::Forces ReducedElement::rk4_step(double t, double h, const Input& input,
+                                                Eigen::VectorXd& x, Eigen::VectorXd& v) const {
+  const Eigen::Index m = x.size();
+  Eigen::VectorXd a(m), k2(m), k3(m), k4(m);
+  double u, ud;
+  input(t, u, ud);
+  const Forces f = evaluate(x, v, u, ud, a);
+  input(t + 0.5 * h, u, ud);
+  const Eigen::VectorXd x2 = x + 0.5 * h * v, v2 = v + 0.5 * h * a;
+  evaluate(x2, v2, u, ud, k2);
+  const Eigen::VectorXd x3 = x + 0.5 * h * v2, v3 = v + 0.5 * h * k2;
+  evaluate(x3, v3, u, ud, k3);
+  input(t + h, u, ud);
+  const Eigen::VectorXd x4 = x + h * v3, v4 = v + h * k3;
+  evaluate(x4, v4, u, ud, k4);
+  x += h / 6 * (v + 2 * v2 + 2 * v3 + v4);
+  v += h / 6 * (a + 2 * k2 + 2 * k3 + k4);
+  return f;
+}
+
 double ReducedElement::valve_accel(const Eigen::VectorXd& eta_ddot) const {
   return valve_row_.dot(eta_ddot);
 }

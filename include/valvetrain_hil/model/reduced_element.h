@@ -14,6 +14,8 @@
 
 #include <Eigen/Dense>
 
+#include <functional>
+
 namespace valvetrain_hil::model {
 
 class ReducedElement {
@@ -33,7 +35,14 @@ class ReducedElement {
   Forces evaluate(const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot, double u,
                   double u_dot, Eigen::VectorXd& eta_ddot) const;
 
-  /// Physical DOF vector (modal part) for outputs.
+  /// The cam input u(t) and its rate (lift plus shaft deflection along the tappet axis).
+  using Input = std::function<void(double t, double& u, double& u_dot)>;
+  /// One classical Runge-Kutta step of (eta, eta_dot) from t to t + h; returns the contact
+  /// forces at t.
+  Forces rk4_step(double t, double h, const Input& input, Eigen::VectorXd& eta,
+                  Eigen::VectorXd& eta_dot) const;
+
+  /// Valve acceleration (modal part) from the modal accelerations, for outputs.
   double valve_accel(const Eigen::VectorXd& eta_ddot) const;
   /// Modal state of the static equilibrium at lift u (valve closed or open).
   Eigen::VectorXd equilibrium(double u) const;
