@@ -42,7 +42,8 @@ add_library(vt_model
   src/model/speed_profile.cpp
   src/model/reference_model.cpp
   src/model/modal_reduction.cpp
-  src/model/reduced_element.cpp)
+  src/model/reduced_element.cpp
+  src/model/realtime_model.cpp)
 target_include_directories(vt_model PUBLIC include)
 target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
 
@@ -106,6 +107,8 @@ add_executable(bench_reference EXCLUDE_FROM_ALL bench/bench_reference.cpp)
 target_link_libraries(bench_reference PRIVATE vt_config vt_solver)
 add_executable(bench_reduced_element EXCLUDE_FROM_ALL bench/bench_reduced_element.cpp)
 target_link_libraries(bench_reduced_element PRIVATE vt_config vt_solver)
+add_executable(bench_models EXCLUDE_FROM_ALL bench/bench_models.cpp)
+target_link_libraries(bench_models PRIVATE vt_config vt_runtime)
 
 install(TARGETS valvetrain vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
@@ -144,6 +147,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_reduced_element test/test_reduced_element.cpp)
   target_link_libraries(test_reduced_element vt_config vt_solver ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_realtime_model test/test_realtime_model.cpp)
+  target_link_libraries(test_realtime_model vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_realtime_model PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   target_compile_definitions(test_reduced_element PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_csv_sink test/test_csv_sink.cpp)
   target_link_libraries(test_csv_sink vt_output ${GTEST_MAIN_LIBRARIES})

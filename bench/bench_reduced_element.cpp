@@ -45,13 +45,14 @@ int main(int argc, char** argv) {
     for (const double h : {25e-6, 10e-6, 2e-6}) {
       const ReducedElement el(e.valve_trains[2], cutoff);
       const int m = el.modes();
-      auto input = [&](double t, double& u, double& ud) {
+      auto input = [&](double t, double& u, double& ud, double& udd) {
         const CamLift l = prof.at(omega * t - centre);
         u = l.lift_m;
         ud = l.velocity_m_rad * omega;
+        udd = l.pseudo_accel_m_rad2 * omega * omega;
       };
-      double u, ud;
-      input(0, u, ud);
+      double u, ud, udd;
+      input(0, u, ud, udd);
       Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m);
       const int per = static_cast<int>(std::lround(1 / (rate * h)));
       const int steps = static_cast<int>(std::lround(duration / h));

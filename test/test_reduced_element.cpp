@@ -31,14 +31,15 @@ std::vector<double> reduced_run(const EngineParameters& e, double cutoff, double
   const ReducedElement el(e.valve_trains[2], cutoff);
   const CamProfile prof(e.profiles.at("inlet"));
   const double centre = e.cams[2].lobe_centre_cam_angle_rad;
-  auto input = [&](double t, double& u, double& ud) {
+  auto input = [&](double t, double& u, double& ud, double& udd) {
     const CamLift l = prof.at(omega * t - centre);
     u = l.lift_m;
     ud = l.velocity_m_rad * omega;
+    udd = l.pseudo_accel_m_rad2 * omega * omega;
   };
   const int m = el.modes();
-  double u, ud;
-  input(0.0, u, ud);
+  double u, ud, udd;
+  input(0.0, u, ud, udd);
   Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(m);
   std::vector<double> out;
   const int per_sample = static_cast<int>(std::lround(1.0 / (rate * h)));

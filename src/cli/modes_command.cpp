@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/engine_structure.h"
+#include "valvetrain_hil/model/realtime_model.h"
 #include "valvetrain_hil/output/provenance.h"
 
 #include <Eigen/Sparse>
@@ -25,7 +26,11 @@ const char* kHelp =
     "closed, valve off its seat. Camshaft modes are those whose kinetic energy lies mostly in\n"
     "the shaft, split into normal / tangential by the tappet axis; per element: the element on\n"
     "a rigid shaft, its overall mode (tappet, pushrod, rocker and valve in phase, largest valve\n"
-    "share) and its spring's surge modes (spring alone, fixed at both ends).\n";
+    "share) and its spring's surge modes (spring alone, fixed at both ends).\n"
+    "  --model realtime [--cutoff-hz 4000]: the real-time model's modes (its reduction\n"
+    "                         linearised the same way) beside the reference model's (lumped\n"
+    "                         shaft mass, bending and torsion), paired in order, with the\n"
+    "                         difference.\n";
 
 std::vector<double> below(const std::vector<double>& f, double max_hz) {
   std::vector<double> out;
@@ -61,10 +66,64 @@ std::string list(const std::vector<double>& f, std::size_t n) {
   return s.empty() ? "-" : s;
 }
 
+/// The real-time model's linearised modes against the reference model's below the cut-off.
+int realtime_modes(const Arguments& args, const config::LoadedEngine& loaded,
+                   const std::vector<std::string>& active) {
+  const auto& engine = loaded.engine;
+  model::RealtimeModelOptions o;
+  o.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(o.cutoff_hz);
+  std::unique_ptr<model::RealtimeModel> rt;
+  try {
+    rt = std::make_unique<model::RealtimeModel>(engine, active, model::SpeedProfile::constant(0.0), o);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const auto realtime = below(rt->linearised_frequencies_hz(), o.cutoff_hz);
+  const model::EngineStructure structure(engine, active, model::MassMatrix::Lumped);
+  const Eigen::MatrixXd k = structure.stiffness(model::EngineStructure::modal_contacts());
+  std::vector<double> reference = below(model::natural_frequencies_hz(structure.mass(), k), o.cutoff_hz);
+  for (const double f : below(torsion_hz(engine, structure.shaft()), o.cutoff_hz)) reference.push_back(f);
+  std::sort(reference.begin(), reference.end());
+  nlohmann::json j;
+  j["config_file"] = args.positional()[0];
+  j["config_sha256"] = loaded.content_sha256;
+  j["cutoff_hz"] = o.cutoff_hz;
+  j["step_s"] = rt->step_s();
+  j["coordinates"] = rt->retained().coordinates;
+  j["highest_retained_hz"] = rt->retained().highest_hz;
+  j["reference_hz"] = reference;
+  j["realtime_hz"] = realtime;
+  double worst = 0.0;
+  const std::size_t n = std::min(reference.size(), realtime.size());
+  for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(realtime[i] / reference[i] - 1.0));
+  j["max_difference_percent"] = 100.0 * worst;
+  j["paired"] = n;
+  if (args.flag("--json")) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("valvetrain modes --model realtime: %s, cut-off %.0f Hz, %d modal coordinates, "
+              "step %.1f us\n", args.positional()[0].c_str(), o.cutoff_hz, rt->retained().coordinates,
+              rt->step_s() * 1e6);
+  std::printf("  %4s %14s %14s %9s\n", "#", "reference Hz", "realtime Hz", "diff %");
+  for (std::size_t i = 0; i < std::max(reference.size(), realtime.size()); ++i) {
+    const bool both = i < n;
+    std::printf("  %4zu %14s %14s %9s\n", i + 1,
+                i < reference.size() ? std::to_string(reference[i]).substr(0, 9).c_str() : "-",
+                i < realtime.size() ? std::to_string(realtime[i]).substr(0, 9).c_str() : "-",
+                both ? std::to_string(100.0 * (realtime[i] / reference[i] - 1.0)).substr(0, 6).c_str() : "");
+  }
+  std::printf("  largest difference %.3f %% over %zu paired modes\n", 100.0 * worst, n);
+  if (reference.size() != realtime.size())
+    std::printf("  the counts differ (%zu reference, %zu realtime): modes near the cut-off moved across it\n",
+                reference.size(), realtime.size());
+  return 0;
+}
+
 }  // namespace
 
 int run_modes(const std::vector<std::string>& argv) {
-  const Arguments args(argv, {"--export-matrices", "--active", "--max-hz"},
+  const Arguments args(argv, {"--export-matrices", "--active", "--max-hz", "--model", "--cutoff-hz"},
                        {"--json", "--camshaft-only", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -79,6 +138,10 @@ int run_modes(const std::vector<std::string>& argv) {
   const double max_hz = args.number("--max-hz", 0.0).value_or(20000.0);
   std::vector<std::string> active = active_elements(args, loaded);
   if (args.flag("--camshaft-only")) active.clear();
+  const std::string model_name = args.value("--model").value_or("reference");
+  if (model_name != "reference" && model_name != "realtime")
+    throw UsageError("--model '" + model_name + "' is not one of: reference, realtime");
+  if (model_name == "realtime") return realtime_modes(args, loaded, active);
 
   const model::EngineStructure structure(engine, active);
   const Eigen::MatrixXd k = structure.stiffness(model::EngineStructure::modal_contacts());

@@ -34,11 +34,15 @@ const char* kHelp =
     "                         must divide the sample rate)\n"
     "  --active In.2,Ex.2     elements to drive (default: the config's active_elements)\n"
     "  --start-angle-rad A    cam angle at t = 0 (default 0: cylinder 1 firing TDC)\n"
-    "  --model NAME           reference (default: the full model, CVODE) or kinematic\n"
-    "                         (rigid shaft and trains, closed form)\n"
-    "  --integrator NAME      cvode-bdf (default), cvode-adams, erk-fixed\n"
+    "  --model NAME           reference (default: the full model, CVODE), realtime (modal\n"
+    "                         reduction below --cutoff-hz, fixed step) or kinematic (rigid\n"
+    "                         shaft and trains, closed form)\n"
+    "  --integrator NAME      reference: cvode-bdf (default), cvode-adams, erk-fixed;\n"
+    "                         realtime: verlet (default, the only fixed-step scheme it has)\n"
     "  --rtol X               relative tolerance (default 1e-6)\n"
-    "  --fixed-step S         step of erk-fixed [s] (default 1e-6)\n"
+    "  --fixed-step S         step of erk-fixed, or of realtime [s] (default 1e-6; realtime:\n"
+    "                         1 / (10 x the highest retained frequency))\n"
+    "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
     "  --quiet                no progress, no summary\n";
@@ -68,7 +72,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step"},
+                        "--fixed-step", "--cutoff-hz"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -91,14 +95,26 @@ int run_simulate(const std::vector<std::string>& argv) {
                      std::to_string(static_cast<long long>(sample_rate)) + " Hz");
   runtime::ModelKind kind;
   solver::Settings settings;
+  model::RealtimeModelOptions realtime;
   try {
     kind = runtime::model_from_name(args.value("--model").value_or("reference"));
-    settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
+    if (kind == runtime::ModelKind::Realtime) {
+      const std::string integrator = args.value("--integrator").value_or("verlet");
+      if (integrator != "verlet")
+        throw std::invalid_argument("--integrator '" + integrator +
+                                    "': the realtime model steps with verlet only (a fixed-step scheme)");
+      if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
+    } else {
+      if (args.has("--cutoff-hz")) throw std::invalid_argument("--cutoff-hz: only with --model realtime");
+      settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
+    }
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   settings.relative_tolerance = args.number("--rtol", 0.0).value_or(1e-6);
   settings.fixed_step_s = args.number("--fixed-step", 0.0).value_or(1e-6);
+  realtime.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(realtime.cutoff_hz);
+  if (kind == runtime::ModelKind::Realtime && args.has("--fixed-step")) realtime.step_s = settings.fixed_step_s;
   const auto outs = args.values("--out");
   if (outs.empty()) throw UsageError("--out FILE.bag or FILE.csv is required");
   for (const auto& o : outs)
@@ -126,7 +142,7 @@ int run_simulate(const std::vector<std::string>& argv) {
   const double omega = speed->at(0.0).speed_rad_s;
   std::unique_ptr<runtime::Simulation> sim;
   try {
-    sim = runtime::make_simulation(kind, loaded.engine, active, *speed, settings);
+    sim = runtime::make_simulation(kind, loaded.engine, active, *speed, settings, realtime);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   } catch (const std::runtime_error& e) {
@@ -213,7 +229,11 @@ int run_simulate(const std::vector<std::string>& argv) {
                 settle.complete_revolutions, 100 * settle.last_change);
   std::printf("  wall time %.3f s, real-time factor %.3g (simulated / wall time, with output)\n",
               wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
-  if (sim->integrator_name() != "none") {
+  if (kind == runtime::ModelKind::Realtime) {
+    const auto st = sim->statistics();
+    std::printf("  solver verlet, fixed step %.2f us: %ld steps, %ld evaluations\n", st.last_step_s * 1e6,
+                st.steps, st.rhs_evaluations);
+  } else if (sim->integrator_name() != "none") {
     const auto st = sim->statistics();
     std::printf("  solver %s, rtol %g: %ld steps, %ld RHS, %ld Jacobians, %ld linear set-ups, "
                 "%ld nonlinear / %ld error-test failures\n",

@@ -10,7 +10,8 @@ namespace valvetrain_hil::runtime {
 ModelKind model_from_name(const std::string& n) {
   if (n == "kinematic") return ModelKind::Kinematic;
   if (n == "reference") return ModelKind::Reference;
-  throw std::invalid_argument("model '" + n + "' is not one of: reference, kinematic");
+  if (n == "realtime") return ModelKind::Realtime;
+  throw std::invalid_argument("model '" + n + "' is not one of: reference, realtime, kinematic");
 }
 
 namespace {
@@ -75,13 +76,38 @@ class ReferenceSimulation : public Simulation {
   std::size_t next_break_ = 0;
 };
 
+class RealtimeSimulation : public Simulation {
+ public:
+  RealtimeSimulation(const model::EngineParameters& e, const std::vector<std::string>& active,
+                     const model::SpeedProfile& speed, const model::RealtimeModelOptions& o)
+      : model_(e, active, speed, o) {}
+  const model::OutputLayout& layout() const override { return model_.layout(); }
+  void sample_at(double t, model::Sample& out) override {
+    if (!model_.advance_to(t)) throw solver::SolverError(model_.failure_reason(), model_.time_s(), -1);
+    model_.output(out);
+  }
+  solver::Statistics statistics() const override {
+    solver::Statistics s;
+    s.steps = model_.steps_taken();
+    s.rhs_evaluations = model_.evaluations();
+    s.last_step_s = model_.step_s();
+    return s;
+  }
+  std::string integrator_name() const override { return "verlet"; }
+
+ private:
+  model::RealtimeModel model_;
+};
+
 }  // namespace
 
 std::unique_ptr<Simulation> make_simulation(ModelKind kind, const model::EngineParameters& e,
                                             const std::vector<std::string>& active,
                                             const model::SpeedProfile& speed,
-                                            const solver::Settings& s) {
+                                            const solver::Settings& s,
+                                            const model::RealtimeModelOptions& realtime) {
   if (kind == ModelKind::Kinematic) return std::make_unique<KinematicSimulation>(e, active, speed);
+  if (kind == ModelKind::Realtime) return std::make_unique<RealtimeSimulation>(e, active, speed, realtime);
   return std::make_unique<ReferenceSimulation>(e, active, speed, s);
 }
 

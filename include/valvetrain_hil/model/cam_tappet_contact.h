@@ -65,42 +65,22 @@ struct CamTappetResult {
   double entraining_velocity_m_s, contact_offset_m, lift_m;
 };
 
-/// @param lift  cam lift and its angle derivatives at the local cam angle (values)
-/// @param dphi  perturbation of the local cam angle: value 0, it carries the derivatives with
-///              respect to the shaft's angular deviation at the cam (pass 0 for values only)
-/// @param phi_rate angular-deviation rate at the cam [rad/s]; omega the input speed [rad/s]
-/// @param w_n, w_n_rate shaft deflection along the tappet axis and its rate
-/// @param x_t, x_t_rate tappet displacement and velocity; film the film state h [m]
-/// @param lift_rate_factor 1 normally; 0 for a quasi-static balance, where the cam's lift rate
-///        must not load the contact damper (the tappet is taken to move with the cam)
+/// The lubricated part of the contact for a given normal force fn (kinematics, film rate,
+/// friction, cam torque): shared by the reference model (fn from its contact law) and the
+/// real-time model (fn from its reduced contact balance). Fills every field of r but
+/// normal_force.
 template <typename T>
-CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLift& lift,
-                                      const T& dphi, const T& phi_rate, const T& w_n,
-                                      const T& w_n_rate, const T& x_t, const T& x_t_rate,
-                                      const T& film, double omega, double lift_rate_factor = 1.0) {
+void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s1, const T& s2,
+                            const T& w, const T& fn, const T& film, CamTappetResult<T>& r) {
   using std::exp;
   using std::pow;
   using std::sqrt;
   using std::tanh;
-  const T s = lift.lift_m + lift.velocity_m_rad * dphi;
-  const T s1 = lift.velocity_m_rad + lift.pseudo_accel_m_rad2 * dphi;
-  const T s2 = lift.pseudo_accel_m_rad2 + lift.jerk_m_rad3 * dphi;
-  const T w = omega + phi_rate;  // local cam speed
-  const T d = s + w_n - x_t;
-  const T d_rate = lift_rate_factor * s1 * w + w_n_rate - x_t_rate;
-
-  // Normal force: the smooth unilateral law with its derivatives carried along.
-  const ContactForce cf = evaluate(p.law, value_of(d), value_of(d_rate));
-  const T fn = cf.force_N + cf.d_force_d_compression * (d - value_of(d)) +
-               cf.d_force_d_rate * (d_rate - value_of(d_rate));
-
   const double rb = p.base_circle_radius_m;
   const FlatTappetKinematicsT<T> kin = flat_tappet_kinematics<T>(s, s1, s2, rb, w);
   const T& rho = kin.radius_of_curvature_m;
   const T& u_m = kin.entraining_velocity_m_s;
   const T& u_s = kin.sliding_velocity_m_s;
-  CamTappetResult<T> r;
-  r.normal_force = fn;
   r.entraining_velocity_m_s = value_of(u_m);
   r.contact_offset_m = value_of(s1);
   r.lift_m = value_of(s);
@@ -113,7 +93,7 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
     r.cam_torque = fn * s1;
     r.film_rate = T(0.0) * film;
     r.film_dh_m = p.max_film_m;
-    return r;
+    return;
   }
   const double e_red = p.reduced_modulus_Pa, eta0 = p.viscosity_Pa_s;
   const T w_line = fn / p.length_m;
@@ -147,6 +127,35 @@ CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLif
   // Boundary friction opposes the sliding too: a smooth sign of u_s (1 mm/s wide).
   r.friction_force = p.boundary_friction * w_a * tanh(u_s / 1e-3) + tau_lim * area;
   r.cam_torque = fn * s1 + r.friction_force * (rb + s);
+}
+
+/// @param lift  cam lift and its angle derivatives at the local cam angle (values)
+/// @param dphi  perturbation of the local cam angle: value 0, it carries the derivatives with
+///              respect to the shaft's angular deviation at the cam (pass 0 for values only)
+/// @param phi_rate angular-deviation rate at the cam [rad/s]; omega the input speed [rad/s]
+/// @param w_n, w_n_rate shaft deflection along the tappet axis and its rate
+/// @param x_t, x_t_rate tappet displacement and velocity; film the film state h [m]
+/// @param lift_rate_factor 1 normally; 0 for a quasi-static balance, where the cam's lift rate
+///        must not load the contact damper (the tappet is taken to move with the cam)
+template <typename T>
+CamTappetResult<T> cam_tappet_contact(const CamTappetParameters& p, const CamLift& lift,
+                                      const T& dphi, const T& phi_rate, const T& w_n,
+                                      const T& w_n_rate, const T& x_t, const T& x_t_rate,
+                                      const T& film, double omega, double lift_rate_factor = 1.0) {
+  const T s = lift.lift_m + lift.velocity_m_rad * dphi;
+  const T s1 = lift.velocity_m_rad + lift.pseudo_accel_m_rad2 * dphi;
+  const T s2 = lift.pseudo_accel_m_rad2 + lift.jerk_m_rad3 * dphi;
+  const T w = omega + phi_rate;  // local cam speed
+  const T d = s + w_n - x_t;
+  const T d_rate = lift_rate_factor * s1 * w + w_n_rate - x_t_rate;
+
+  // Normal force: the smooth unilateral law with its derivatives carried along.
+  const ContactForce cf = evaluate(p.law, value_of(d), value_of(d_rate));
+  const T fn = cf.force_N + cf.d_force_d_compression * (d - value_of(d)) +
+               cf.d_force_d_rate * (d_rate - value_of(d_rate));
+  CamTappetResult<T> r;
+  r.normal_force = fn;
+  cam_tappet_lubrication<T>(p, s, s1, s2, w, fn, film, r);
   return r;
 }
 

@@ -3,8 +3,9 @@
 // the residual flexibility of the dropped modes along the three contacts that can open
 // (cam-tappet, rocker-valve lash, valve seat). The stiff local modes of the contacts are gone;
 // each contact's force follows from a 3x3 algebraic balance (its law in series with the
-// residual flexibility), so the contacts stay unilateral. Work per evaluation is fixed and
-// nothing is allocated after construction.
+// residual flexibility), so the contacts stay unilateral. Work per evaluation is bounded (at
+// most kNewtonIterations of the balance) and nothing is allocated after construction: the
+// matrices have a fixed maximum size.
 #pragma once
 
 #include "valvetrain_hil/model/contact_law.h"
@@ -18,48 +19,92 @@
 
 namespace valvetrain_hil::model {
 
+/// The contact forces of one evaluation (at namespace level: a nested struct's default member
+/// initialisers cannot serve a default argument of its enclosing class).
+struct ReducedElementForces {
+  Eigen::Vector3d contact_N = Eigen::Vector3d::Zero();  ///< cam-tappet, rocker-valve, valve seat
+  /// Contact corrections (force minus the base model's linear force): the next evaluation's
+  /// Newton start.
+  Eigen::Vector3d correction_N = Eigen::Vector3d::Zero();
+};
+
 class ReducedElement {
  public:
   static constexpr int kContacts = 3;  // cam-tappet, rocker-valve, valve seat
+  static constexpr int kMaxModes = 48;
+  static constexpr int kNewtonIterations = 6;
+  /// The balance stops when a Newton correction is below this (far below what any output
+  /// resolves).
+  static constexpr double kNewtonTolerance_N = 1e-3;
+  using ModalVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxModes, 1>;
+  using ModalMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxModes, kMaxModes>;
+  using ModalByContact = Eigen::Matrix<double, Eigen::Dynamic, kContacts, 0, kMaxModes, kContacts>;
+
+  /// @throws std::invalid_argument if more than kMaxModes modes lie below the cut-off
   ReducedElement(const ValveTrainParameters& p, double cutoff_hz);
 
   int modes() const { return static_cast<int>(basis_.omega_rad_s.size()); }
   const ModalBasis& basis() const { return basis_; }
   double highest_retained_hz() const { return basis_.omega_rad_s.maxCoeff() / (2 * M_PI); }
 
-  struct Forces {
-    Eigen::Vector3d contact_N;  ///< actual force in each of the three contacts
-  };
-  /// Modal accelerations for modal state (eta, eta_dot) and cam input u, u_dot (lift plus the
-  /// shaft's deflection along the tappet axis); returns the contact forces.
-  Forces evaluate(const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot, double u,
-                  double u_dot, Eigen::VectorXd& eta_ddot) const;
+  using Forces = ReducedElementForces;
+  /// Modal accelerations for modal state (eta, eta_dot) and cam input u, u_dot, u_ddot (lift
+  /// plus the shaft's deflection along the tappet axis); returns the contact forces. `warm` is
+  /// the previous evaluation's result (its corrections start the balance). Pointers to
+  /// modes() values each.
+  ///
+  /// The dropped modes follow the input quasi-statically (q_res = G_res e_t k u) and their
+  /// inertia is kept to first order (the next term of (K - w^2 M)^-1 over the dropped modes:
+  /// -G_res M G_res e_t k u''); without it the tappet's and pushrod's mass, which the retained
+  /// modes carry only in part, is lost: measured, 15 % too little force drop at the nose.
+  Forces evaluate(const double* eta, const double* eta_dot, double u, double u_dot,
+                  double u_ddot, double* eta_ddot, const Forces& warm = Forces(),
+                  double tolerance_N = kNewtonTolerance_N) const;
 
-  /// The cam input u(t) and its rate (lift plus shaft deflection along the tappet axis).
-  using Input = std::function<void(double t, double& u, double& u_dot)>;
+  /// The cam input u(t) and its rates (lift plus shaft deflection along the tappet axis).
+  using Input = std::function<void(double t, double& u, double& u_dot, double& u_ddot)>;
   /// One classical Runge-Kutta step of (eta, eta_dot) from t to t + h; returns the contact
-  /// forces at t.
+  /// forces at t. (A reference scheme for tests; the real-time model steps with Verlet.)
   Forces rk4_step(double t, double h, const Input& input, Eigen::VectorXd& eta,
                   Eigen::VectorXd& eta_dot) const;
 
-  /// Valve acceleration (modal part) from the modal accelerations, for outputs.
-  double valve_accel(const Eigen::VectorXd& eta_ddot) const;
+  /// Valve acceleration from the modal accelerations and the input's (the dropped modes'
+  /// quasi-static share), for outputs.
+  double valve_accel(const double* eta_ddot, double u_ddot) const;
+  /// Displacements of all the chain's DOFs (ValveTrainElement's order): the modal part plus
+  /// the residual (quasi-static) response to the loads of this evaluation.
+  void displacements(const double* eta, double u, double u_dot, double u_ddot, const Forces& f,
+                     Eigen::VectorXd& q) const;
+  /// Velocity of one of the chain's DOFs: modal part plus the dropped modes' quasi-static
+  /// following of the input.
+  double dof_velocity(int dof, const double* eta_dot, double u_dot) const;
   /// Modal state of the static equilibrium at lift u (valve closed or open).
   Eigen::VectorXd equilibrium(double u) const;
+
+  const ValveTrainElement& full() const { return full_; }
+  double max_modal_damping() const { return modal_damping_.diagonal().maxCoeff(); }
 
  private:
   ValveTrainElement full_;
   ModalBasis basis_;
-  Eigen::MatrixXd phi_t_b_;      // Phi^T B (m x 3)
-  Eigen::MatrixXd b_t_phi_;      // B^T Phi (3 x m)
-  Eigen::MatrixXd modal_damping_;  // Phi^T C Phi
-  Eigen::VectorXd modal_const_;  // Phi^T f_const
-  Eigen::VectorXd modal_input_;  // Phi^T e_t
-  Eigen::Vector3d res_const_, res_input_, gap_, input_coeff_;
+  ModalByContact phi_t_b_;        // Phi^T B (m x 3)
+  ModalMatrix modal_damping_;     // Phi^T C Phi
+  ModalVector omega2_;            // retained w_i^2
+  ModalVector modal_const_;       // Phi^T f_const
+  ModalVector modal_input_;       // Phi^T e_t
+  ModalVector modal_input_rate_;  // -Phi^T C psi: damping of the dropped modes' motion
+  Eigen::Matrix3d residual_;      // B^T G_res B
+  Eigen::Vector3d res_const_, res_input_, res_inertia_, res_damping_, gap_, input_coeff_;
+  Eigen::VectorXd psi_;  // G_res e_t k: the dropped modes' static response per unit u
+  Eigen::MatrixXd shapes_;        // Phi (n x m), outputs only
+  Eigen::MatrixXd g_res_b_;       // G_res B (n x 3), outputs only
+  Eigen::VectorXd g_res_const_, g_res_input_;  // G_res f_const, G_res e_t (n), outputs only
+  Eigen::VectorXd g_res_inertia_;  // -G_res M G_res e_t k (n), outputs only
+  double valve_input_accel_ = 0.0;  // valve's quasi-static acceleration per unit u
   double k_ct_ = 0, c_ct_ = 0;
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
-  Eigen::RowVectorXd valve_row_;
+  ModalVector valve_row_;
 };
 
 }  // namespace valvetrain_hil::model

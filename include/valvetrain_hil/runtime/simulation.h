@@ -1,9 +1,10 @@
 // A model run sample by sample, whichever model it is: what the CLI, the node and the CAN
 // entry point drive. The reference model is integrated by the solver layer; the kinematic
-// model is evaluated in closed form.
+// model is evaluated in closed form; the real-time model steps itself at its fixed step.
 #pragma once
 
 #include "valvetrain_hil/model/engine_parameters.h"
+#include "valvetrain_hil/model/realtime_model.h"
 #include "valvetrain_hil/model/simulation_output.h"
 #include "valvetrain_hil/model/speed_profile.h"
 #include "valvetrain_hil/solver/integrator.h"
@@ -14,9 +15,9 @@
 
 namespace valvetrain_hil::runtime {
 
-enum class ModelKind { Kinematic, Reference };
+enum class ModelKind { Kinematic, Reference, Realtime };
 
-/// "kinematic", "reference"; throws std::invalid_argument naming the choices.
+/// "kinematic", "reference", "realtime"; throws std::invalid_argument naming the choices.
 ModelKind model_from_name(const std::string& name);
 
 class Simulation {
@@ -35,6 +36,7 @@ class Simulation {
 std::unique_ptr<Simulation> make_simulation(ModelKind kind, const model::EngineParameters& engine,
                                             const std::vector<std::string>& active,
                                             const model::SpeedProfile& speed,
-                                            const solver::Settings& settings);
+                                            const solver::Settings& settings,
+                                            const model::RealtimeModelOptions& realtime = {});
 
 }  // namespace valvetrain_hil::runtime

@@ -1,0 +1,534 @@
+#include "valvetrain_hil/model/realtime_model.h"
+
+#include "valvetrain_hil/model/camshaft_fe.h"
+#include "valvetrain_hil/model/ehl_line_contact.h"
+#include "valvetrain_hil/model/lubricant.h"
+#include "valvetrain_hil/model/modal_reduction.h"
+#include "valvetrain_hil/model/phasing.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+namespace valvetrain_hil::model {
+
+namespace {
+/// One reduced part of the shaft (a bending plane or torsion): retained modes, their shapes
+/// at the cams and at every node, and the dropped modes' static flexibility there.
+struct ShaftPart {
+  int offset = 0, modes = 0;          // first state index, retained modes
+  Eigen::MatrixXd at_cams;            // cams x modes
+  Eigen::MatrixXd at_nodes;           // nodes x modes (node 0 row zero when prescribed)
+  Eigen::MatrixXd damping;            // modes x modes
+  Eigen::VectorXd omega2;
+  Eigen::MatrixXd residual;           // cams x cams [m/N] or [rad/(N m)]
+  Eigen::MatrixXd residual_lagged;    // residual without its diagonal (bending) or all (torsion)
+  Eigen::MatrixXd residual_at_nodes;  // nodes x cams
+  Eigen::VectorXd inertia_load;       // modal load per unit input acceleration (torsion)
+  std::vector<double> hz;
+
+  /// node_dof[i]: the reduced matrices' DOF of node i, -1 where held.
+  void build(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, const Eigen::MatrixXd& c,
+             double cutoff_hz, const std::vector<int>& cam_dofs, const std::vector<int>& node_dof) {
+    const ModalBasis b = modal_reduction(m, k, cutoff_hz, cam_dofs);
+    modes = static_cast<int>(b.omega_rad_s.size());
+    omega2 = b.omega_rad_s.cwiseAbs2();
+    for (int i = 0; i < modes; ++i) hz.push_back(b.omega_rad_s[i] / (2 * M_PI));
+    damping = b.shapes.transpose() * c * b.shapes;
+    const int nc = static_cast<int>(cam_dofs.size()), nn = static_cast<int>(node_dof.size());
+    at_cams.resize(nc, modes);
+    for (int j = 0; j < nc; ++j) at_cams.row(j) = b.shapes.row(cam_dofs[static_cast<std::size_t>(j)]);
+    residual = b.residual_flexibility;
+    // Dropped-mode flexibility from every node to the cams: K^-1 - Phi W^-2 Phi^T.
+    Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(k.rows(), nc);
+    for (int j = 0; j < nc; ++j) unit(cam_dofs[static_cast<std::size_t>(j)], j) = 1.0;
+    const Eigen::MatrixXd g = k.ldlt().solve(unit) -
+                              b.shapes * omega2.cwiseInverse().asDiagonal() * (b.shapes.transpose() * unit);
+    at_nodes = Eigen::MatrixXd::Zero(nn, modes);
+    residual_at_nodes = Eigen::MatrixXd::Zero(nn, nc);
+    for (int i = 0; i < nn; ++i) {
+      const int d = node_dof[static_cast<std::size_t>(i)];
+      if (d < 0) continue;
+      at_nodes.row(i) = b.shapes.row(d);
+      residual_at_nodes.row(i) = g.row(d);
+    }
+    shapes = b.shapes;
+  }
+  Eigen::MatrixXd shapes;
+};
+
+int cutoff_check(int modes, double cutoff_hz, const char* what) {
+  if (modes < 1)
+    throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) + " Hz keeps no " + what + " mode");
+  return modes;
+}
+}  // namespace
+
+struct RealtimeModel::Shaft {
+  ShaftPart y, z, torsion;
+  int nodes = 0;
+  Eigen::VectorXd torsion_mass;  // per node (drive inertia included when compliant)
+  Eigen::RowVectorXd torsion_k_row0, torsion_c_row0;
+  // Forces of the last evaluation at each cam (the lagged coupling through the residual).
+  Eigen::VectorXd fy, fz, torque;
+  Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
+  // output()'s work space (sized once: output allocates nothing once the sample is sized)
+  Eigen::VectorXd ny, nz, nt, nt_rate, cy, cz, cphi, q;
+};
+
+struct RealtimeModel::Element {
+  std::string name;
+  int offset = 0, cam = 0;  // state offset, index among the shaft's cams
+  double cos_a = 1.0, sin_a = 0.0;
+  const CamProfile* profile = nullptr;
+  double lobe_centre_rad = 0.0;
+  CamTappetParameters contact;
+  std::unique_ptr<ReducedElement> model;
+  double film = 1e-6;
+  // Last evaluation, for the film update and the outputs.
+  ReducedElement::Forces forces;
+  CamTappetResult<double> lub{};
+  CamLift lift;
+  double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
+};
+
+RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
+                             SpeedProfile speed, Options options)
+    : speed_(std::move(speed)), options_(options), shaft_(std::make_unique<Shaft>()), drive_(e.camshaft.drive) {
+  if (e.camshaft.journals.empty())
+    throw std::invalid_argument("the camshaft has no journals: the real-time model needs them to "
+                                "hold the shaft in bending (camshaft.journals)");
+  if (!(options_.cutoff_hz > 0.0)) throw std::invalid_argument("realtime cut-off must be > 0 Hz");
+  if (!(options_.steps_per_period >= 2 * M_PI / 2.0))
+    throw std::invalid_argument("realtime steps per period must be >= pi (Verlet's stability limit)");
+  prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
+  const CamshaftFe fe(e.camshaft, e.cams, MassMatrix::Lumped);
+  const int nodes = fe.node_count();
+  Shaft& s = *shaft_;
+  s.nodes = nodes;
+
+  // Active elements, in the engine's cam order (as the reference model's layout).
+  // Active elements in the order given (as the reference model's layout).
+  std::vector<int> cam_of;
+  for (const auto& name : active) {
+    const auto it = std::find_if(e.cams.begin(), e.cams.end(), [&](const CamParameters& c) { return c.name == name; });
+    if (it == e.cams.end()) throw std::invalid_argument("no cam named '" + name + "'");
+    cam_of.push_back(static_cast<int>(it - e.cams.begin()));
+  }
+  const int nc = static_cast<int>(cam_of.size());
+
+  // Shaft: bending planes with their journals, torsion relative to the input.
+  std::vector<int> cam_y_dofs, bend_node_dof(static_cast<std::size_t>(nodes));
+  for (int c : cam_of) cam_y_dofs.push_back(2 * fe.cam_nodes()[static_cast<std::size_t>(c)]);
+  for (int i = 0; i < nodes; ++i) bend_node_dof[static_cast<std::size_t>(i)] = 2 * i;
+  const double fc = options_.cutoff_hz;
+  s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), fc, cam_y_dofs, bend_node_dof);
+  s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), fc, cam_y_dofs, bend_node_dof);
+  Eigen::MatrixXd tm = fe.torsion_mass(), tk = fe.torsion_stiffness(), tc = fe.torsion_damping();
+  s.torsion_k_row0 = tk.row(0);
+  s.torsion_c_row0 = tc.row(0);
+  s.torsion_mass = tm.diagonal();
+  std::vector<int> tors_node_dof(static_cast<std::size_t>(nodes)), cam_t_dofs;
+  if (prescribed_drive_) {
+    tm = remove_dofs(tm, {0});
+    tk = remove_dofs(tk, {0});
+    tc = remove_dofs(tc, {0});
+    for (int i = 0; i < nodes; ++i) tors_node_dof[static_cast<std::size_t>(i)] = i - 1;
+  } else {
+    tm(0, 0) += drive_.inertia_kg_m2;
+    tk(0, 0) += drive_.stiffness_Nm_rad;
+    tc(0, 0) += drive_.damping_Nms_rad;
+    s.torsion_mass[0] += drive_.inertia_kg_m2;
+    for (int i = 0; i < nodes; ++i) tors_node_dof[static_cast<std::size_t>(i)] = i;
+  }
+  for (int c : cam_of) {
+    const int d = tors_node_dof[static_cast<std::size_t>(fe.cam_nodes()[static_cast<std::size_t>(c)])];
+    if (d < 0) throw std::invalid_argument("cam '" + e.cams[static_cast<std::size_t>(c)].name +
+                                           "' sits on the driven node: the real-time model needs it inboard");
+    cam_t_dofs.push_back(d);
+  }
+  s.torsion.build(tm, tk, tc, fc, cam_t_dofs, tors_node_dof);
+  s.torsion.inertia_load = -(s.torsion.shapes.transpose() * tm.diagonal());
+  cutoff_check(s.y.modes, fc, "camshaft bending");
+  cutoff_check(s.torsion.modes, fc, "camshaft torsion");
+  s.y.residual_lagged = s.y.residual;
+  s.y.residual_lagged.diagonal().setZero();
+  s.z.residual_lagged = s.z.residual;
+  s.z.residual_lagged.diagonal().setZero();
+  s.torsion.residual_lagged = s.torsion.residual;
+  for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
+                             &s.phi_rate, &s.cy, &s.cz, &s.cphi})
+    *v = Eigen::VectorXd::Zero(nc);
+  for (Eigen::VectorXd* v : {&s.ny, &s.nz, &s.nt, &s.nt_rate}) *v = Eigen::VectorXd::Zero(nodes);
+
+  // Profiles and contact parameters as the reference model's.
+  std::map<std::string, int> profile_index;
+  profiles_.reserve(e.profiles.size());
+  for (const auto& [name, table] : e.profiles) {
+    profile_index[name] = static_cast<int>(profiles_.size());
+    profiles_.emplace_back(table);
+  }
+  const double e_red = reduced_modulus(e.surfaces.cam_youngs_modulus_Pa, e.surfaces.cam_poisson_ratio,
+                                       e.surfaces.tappet_youngs_modulus_Pa, e.surfaces.tappet_poisson_ratio);
+  const double eta0 = viscosity_at(e.lubricant, e.lubricant.temperature_K);
+  elements_.resize(static_cast<std::size_t>(nc));
+  int offset = 0;
+  for (int j = 0; j < nc; ++j) {
+    const CamParameters& cam = e.cams[static_cast<std::size_t>(cam_of[static_cast<std::size_t>(j)])];
+    Element& el = elements_[static_cast<std::size_t>(j)];
+    el.name = cam.name;
+    el.cam = j;
+    el.cos_a = std::cos(cam.tappet_axis_angle_rad);
+    el.sin_a = std::sin(cam.tappet_axis_angle_rad);
+    el.profile = &profiles_[static_cast<std::size_t>(profile_index.at(cam.profile))];
+    el.lobe_centre_rad = cam.lobe_centre_cam_angle_rad;
+    // The shaft's dropped-mode flexibility at this cam along the tappet axis, in series with
+    // the cam contact: the contact stiffness k becomes k / (1 + k r).
+    ValveTrainParameters p = e.valve_trains[static_cast<std::size_t>(cam_of[static_cast<std::size_t>(j)])];
+    const double r = el.cos_a * el.cos_a * s.y.residual(j, j) + el.sin_a * el.sin_a * s.z.residual(j, j);
+    const double k = p.contacts.cam_tappet_stiffness_N_m;
+    p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
+    el.model = std::make_unique<ReducedElement>(p, fc);
+    if (s.q.size() < el.model->full().dof_count()) s.q = Eigen::VectorXd::Zero(el.model->full().dof_count());
+    el.offset = offset;
+    offset += el.model->modes();
+    const auto& ct = el.model->full().connections()[ValveTrainElement::kCamTappet];
+    el.contact.law = ContactLaw::make(ct.stiffness, ct.damping, p.spring.preload_N * p.rocker.ratio);
+    el.contact.base_circle_radius_m = cam.base_circle_radius_m;
+    el.contact.length_m = cam.width_m;
+    el.contact.reduced_modulus_Pa = e_red;
+    el.contact.viscosity_Pa_s = eta0;
+    el.contact.pressure_viscosity_1_Pa = e.lubricant.pressure_viscosity_1_Pa;
+    el.contact.limiting_shear_stress_Pa = e.lubricant.limiting_shear_stress_Pa;
+    el.contact.roughness_m = e.surfaces.composite_roughness_m;
+    el.contact.boundary_friction = e.surfaces.boundary_friction_coefficient;
+    el.contact.eta_beta_sigma = e.surfaces.asperity_eta_beta_sigma;
+    el.contact.sigma_over_beta = e.surfaces.asperity_sigma_over_beta;
+    layout_.element_names.push_back(el.name);
+  }
+  s.y.offset = offset;
+  s.z.offset = s.y.offset + s.y.modes;
+  s.torsion.offset = s.z.offset + s.z.modes;
+  n_ = s.torsion.offset + s.torsion.modes;
+  for (auto* v : {&x_, &v_, &a_, &v_half_, &v_pred_}) v->assign(static_cast<std::size_t>(n_), 0.0);
+
+  retained_.bending_y_hz = s.y.hz;
+  retained_.bending_z_hz = s.z.hz;
+  retained_.torsion_hz = s.torsion.hz;
+  if (!elements_.empty()) {
+    const auto& om = elements_[0].model->basis().omega_rad_s;
+    for (int i = 0; i < om.size(); ++i) retained_.element_hz.push_back(om[i] / (2 * M_PI));
+  }
+  double high = 0.0;
+  for (const auto* list : {&retained_.element_hz, &retained_.bending_y_hz, &retained_.bending_z_hz, &retained_.torsion_hz})
+    for (double f : *list) high = std::max(high, f);
+  for (const auto& el : elements_) high = std::max(high, el.model->highest_retained_hz());
+  retained_.highest_hz = high;
+  retained_.coordinates = n_;
+  // Damping is taken at a predicted velocity (explicit): it needs h c < 2 for the largest
+  // modal damping c (the Rayleigh stiffness term overdamps high shaft modes); kept at 1/4 of it.
+  double c_max = 0.0;
+  for (const ShaftPart* p : {&s.y, &s.z, &s.torsion}) c_max = std::max(c_max, p->damping.diagonal().maxCoeff());
+  for (const auto& el : elements_) c_max = std::max(c_max, el.model->max_modal_damping());
+  retained_.max_modal_damping_1_s = c_max;
+  const double h_freq = 1.0 / (options_.steps_per_period * high), h_damp = 0.5 / c_max;
+  step_ = options_.step_s > 0.0 ? options_.step_s : std::min(h_freq, h_damp);
+
+  layout_.model_name = "realtime";
+  char desc[256];
+  std::snprintf(desc, sizeof desc,
+                "realtime: modal reduction of the reference model below %.0f Hz (%d coordinates, "
+                "highest retained %.0f Hz), Verlet at a fixed %.1f us step",
+                options_.cutoff_hz, n_, high, step_ * 1e6);
+  layout_.model_description = desc;
+  layout_.node_positions_m = fe.node_positions_m();
+  reset(0.0);
+}
+
+RealtimeModel::~RealtimeModel() = default;
+
+void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a) {
+  ++evaluations_;
+  Shaft& s = *shaft_;
+  const DriveState drive = speed_.at(t);
+  Eigen::Map<const Eigen::VectorXd> xy(x + s.y.offset, s.y.modes), vy(v + s.y.offset, s.y.modes);
+  Eigen::Map<const Eigen::VectorXd> xz(x + s.z.offset, s.z.modes), vz(v + s.z.offset, s.z.modes);
+  Eigen::Map<const Eigen::VectorXd> xt(x + s.torsion.offset, s.torsion.modes), vt(v + s.torsion.offset, s.torsion.modes);
+  // Shaft motion at the cams: retained modes plus the other cams' last forces.
+  s.wy.noalias() = s.y.at_cams * xy;
+  s.wy.noalias() += s.y.residual_lagged * s.fy;
+  s.wz.noalias() = s.z.at_cams * xz;
+  s.wz.noalias() += s.z.residual_lagged * s.fz;
+  s.wy_rate.noalias() = s.y.at_cams * vy;
+  s.wz_rate.noalias() = s.z.at_cams * vz;
+  s.phi.noalias() = s.torsion.at_cams * xt;
+  s.phi.noalias() -= s.torsion.residual_lagged * s.torque;
+  s.phi_rate.noalias() = s.torsion.at_cams * vt;
+  for (auto& el : elements_) {
+    const int j = el.cam;
+    const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
+    const double wn_rate = el.cos_a * s.wy_rate[j] + el.sin_a * s.wz_rate[j];
+    // Linearised: every lobe at its centre, the input at rest (the reference's modal analysis).
+    el.lift = el.profile->at(linearising_ ? s.phi[j] : drive.angle_rad + s.phi[j] - el.lobe_centre_rad);
+    el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + s.phi_rate[j];
+    el.u = el.lift.lift_m + wn;
+    el.u_dot = quasi_static_ ? 0.0 : el.lift.velocity_m_rad * el.w_local + wn_rate;
+    // The input's acceleration from the cam alone (the shaft's share is of the retained modes).
+    el.u_ddot = quasi_static_ ? 0.0 : el.lift.pseudo_accel_m_rad2 * el.w_local * el.w_local +
+                                          el.lift.velocity_m_rad * drive.accel_rad_s2;
+    el.forces = el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces);
+    const double fn = el.forces.contact_N[0];
+    el.lub.normal_force = fn;
+    cam_tappet_lubrication<double>(el.contact, el.lift.lift_m, el.lift.velocity_m_rad,
+                                   el.lift.pseudo_accel_m_rad2, el.w_local, fn,
+                                   quasi_static_ ? el.lub.film_dh_m : el.film, el.lub);
+    el.rho = el.contact.base_circle_radius_m + el.lift.lift_m + el.lift.pseudo_accel_m_rad2;
+    const double ff = el.lub.friction_force;
+    // The contact pushes the shaft away from the tappet (-n); friction along t = (-sin, cos).
+    s.fy[j] = -el.cos_a * fn + el.sin_a * ff;
+    s.fz[j] = -el.sin_a * fn - el.cos_a * ff;
+    s.torque[j] = el.lub.cam_torque;
+  }
+  Eigen::Map<Eigen::VectorXd> ay(a + s.y.offset, s.y.modes), az(a + s.z.offset, s.z.modes),
+      at(a + s.torsion.offset, s.torsion.modes);
+  ay.noalias() = s.y.at_cams.transpose() * s.fy;
+  ay.noalias() -= s.y.damping * vy;
+  ay -= s.y.omega2.cwiseProduct(xy);
+  az.noalias() = s.z.at_cams.transpose() * s.fz;
+  az.noalias() -= s.z.damping * vz;
+  az -= s.z.omega2.cwiseProduct(xz);
+  at.noalias() = -(s.torsion.at_cams.transpose() * s.torque);
+  if (!linearising_) at += s.torsion.inertia_load * drive.accel_rad_s2;
+  at.noalias() -= s.torsion.damping * vt;
+  at -= s.torsion.omega2.cwiseProduct(xt);
+}
+
+void RealtimeModel::update_films(double h) {
+  for (auto& el : elements_) {
+    if (!(el.lub.normal_force > 0.0) || !(el.rho > 0.0)) continue;  // separated: film held
+    const double target = el.lub.film_dh_m;
+    const double relaxed = target + (el.film - target) * std::exp(-h / el.contact.track_time_s);
+    // Thinning is limited by the squeeze film: film_rate is max(track, -V_sq).
+    el.film = target < el.film ? std::max(relaxed, el.film + el.lub.film_rate * h) : relaxed;
+    el.film = std::max(el.film, 1e-9);
+  }
+}
+
+bool RealtimeModel::step(double h) {
+  const int n = n_;
+  for (int i = 0; i < n; ++i) {
+    v_half_[i] = v_[i] + 0.5 * h * a_[i];
+    x_[i] += h * v_half_[i];
+    v_pred_[i] = v_half_[i] + 0.5 * h * a_[i];
+  }
+  t_ += h;
+  evaluate(t_, x_.data(), v_pred_.data(), a_.data());
+  double check = 0.0;
+  for (int i = 0; i < n; ++i) {
+    v_[i] = v_half_[i] + 0.5 * h * a_[i];
+    check += a_[i];
+  }
+  update_films(h);
+  ++steps_;
+  if (!std::isfinite(check)) {
+    for (const auto& el : elements_)
+      for (int i = 0; i < el.model->modes(); ++i)
+        if (!std::isfinite(a_[static_cast<std::size_t>(el.offset + i)])) {
+          failure_ = "non-finite acceleration of " + el.name + " mode " + std::to_string(i + 1) +
+                     " at t = " + std::to_string(t_) + " s";
+          return false;
+        }
+    failure_ = "non-finite camshaft acceleration at t = " + std::to_string(t_) + " s";
+    return false;
+  }
+  return true;
+}
+
+bool RealtimeModel::advance_to(double t) {
+  const double span = t - t_;
+  if (span <= 0.0) return true;
+  const long n = std::max(1L, static_cast<long>(std::ceil(span / step_ - 1e-9)));
+  const double h = span / static_cast<double>(n);
+  for (long i = 0; i < n; ++i)
+    if (!step(h)) return false;
+  t_ = t;  // no drift of the sample grid
+  return true;
+}
+
+double RealtimeModel::static_state(double t, std::vector<double>& x) {
+  // Alternating solution: each element's equilibrium on the current shaft, then the shaft's
+  // static response to the elements' forces, until the shaft stops moving.
+  Shaft& s = *shaft_;
+  std::vector<double> zero(static_cast<std::size_t>(n_), 0.0), acc(static_cast<std::size_t>(n_));
+  double change = 0.0;
+  for (int it = 0; it < 100; ++it) {
+    evaluate(t, x.data(), zero.data(), acc.data());  // shaft at the cams, lifts, forces
+    for (auto& el : elements_) {
+      const Eigen::VectorXd eta = el.model->equilibrium(el.u);
+      std::copy(eta.data(), eta.data() + eta.size(), x.begin() + el.offset);
+    }
+    evaluate(t, x.data(), zero.data(), acc.data());
+    change = 0.0;
+    for (ShaftPart* p : {&s.y, &s.z, &s.torsion})
+      for (int i = 0; i < p->modes; ++i) {
+        const double dx = acc[static_cast<std::size_t>(p->offset + i)] / p->omega2[i];
+        x[static_cast<std::size_t>(p->offset + i)] += dx;
+        change = std::max(change, std::abs(dx));
+      }
+    if (change < 1e-15) break;
+  }
+  return change;
+}
+
+void RealtimeModel::reset(double t0) {
+  quasi_static_ = true;
+  for (auto& el : elements_) el.forces = ReducedElement::Forces();
+  shaft_->fy.setZero();
+  shaft_->fz.setZero();
+  shaft_->torque.setZero();
+  std::vector<double> x0(static_cast<std::size_t>(n_), 0.0);
+  static_state(t0, x0);
+  std::vector<double> x1 = x0;
+  const double dt = 1e-7;
+  static_state(t0 + dt, x1);
+  quasi_static_ = false;
+  x_ = x0;
+  for (int i = 0; i < n_; ++i) v_[static_cast<std::size_t>(i)] = (x1[static_cast<std::size_t>(i)] - x0[static_cast<std::size_t>(i)]) / dt;
+  t_ = t0;
+  // Films at their steady value, then the state's accelerations.
+  static_state(t0, x0);
+  for (auto& el : elements_) el.film = std::max(el.lub.film_dh_m, 1e-9);
+  evaluate(t0, x_.data(), v_.data(), a_.data());
+  steps_ = 0;
+  evaluations_ = 0;
+  failure_.clear();
+}
+
+void RealtimeModel::output(Sample& out) const {
+  Shaft& s = *shaft_;  // work space only
+  const DriveState drive = speed_.at(t_);
+  out.time_s = t_;
+  out.cam_angle_rad = wrap_angle(drive.angle_rad);
+  out.cam_speed_rad_s = drive.speed_rad_s;
+  const auto part = [&](const ShaftPart& p, const std::vector<double>& st) {
+    return Eigen::Map<const Eigen::VectorXd>(st.data() + p.offset, p.modes);
+  };
+  // Shaft at every node: retained modes plus the dropped modes' response to this evaluation's
+  // cam forces.
+  s.ny.noalias() = s.y.at_nodes * part(s.y, x_);
+  s.ny.noalias() += s.y.residual_at_nodes * s.fy;
+  s.nz.noalias() = s.z.at_nodes * part(s.z, x_);
+  s.nz.noalias() += s.z.residual_at_nodes * s.fz;
+  s.nt.noalias() = s.torsion.at_nodes * part(s.torsion, x_);
+  s.nt.noalias() -= s.torsion.residual_at_nodes * s.torque;
+  s.nt_rate.noalias() = s.torsion.at_nodes * part(s.torsion, v_);
+  const int nodes = s.nodes;
+  out.node_deflection_y_m.resize(static_cast<std::size_t>(nodes));
+  out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes));
+  out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
+  std::copy(s.ny.data(), s.ny.data() + nodes, out.node_deflection_y_m.begin());
+  std::copy(s.nz.data(), s.nz.data() + nodes, out.node_deflection_z_m.begin());
+  std::copy(s.nt.data(), s.nt.data() + nodes, out.node_angular_deviation_rad.begin());
+  const Eigen::VectorXd& nt = s.nt;
+  const Eigen::VectorXd& nt_rate = s.nt_rate;
+  if (prescribed_drive_) {
+    double torque = s.torsion_mass[0] * drive.accel_rad_s2;
+    for (int n = 1; n < nodes; ++n) torque += s.torsion_k_row0[n] * nt[n] + s.torsion_c_row0[n] * nt_rate[n];
+    out.drive_torque_Nm = torque;
+  } else {
+    out.drive_torque_Nm = -drive_.stiffness_Nm_rad * nt[0] - drive_.damping_Nms_rad * nt_rate[0];
+  }
+  s.cy.noalias() = s.y.at_cams * part(s.y, x_);
+  s.cy.noalias() += s.y.residual * s.fy;
+  s.cz.noalias() = s.z.at_cams * part(s.z, x_);
+  s.cz.noalias() += s.z.residual * s.fz;
+  s.cphi.noalias() = s.torsion.at_cams * part(s.torsion, x_);
+  s.cphi.noalias() -= s.torsion.residual * s.torque;
+  const Eigen::VectorXd &cy = s.cy, &cz = s.cz, &cphi = s.cphi;
+  out.elements.resize(elements_.size());
+  Eigen::VectorXd& q = s.q;
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    const Element& el = elements_[i];
+    ElementSample& o = out.elements[i];
+    const ReducedElement& m = *el.model;
+    m.displacements(x_.data() + el.offset, el.u, el.u_dot, el.u_ddot, el.forces, q);
+    const double* eta_dot = v_.data() + el.offset;
+    o.lift_kin_m = el.lift.lift_m;
+    o.tappet_disp_m = q[ValveTrainElement::kTappet];
+    o.normal_force_N = el.forces.contact_N[0];
+    o.friction_force_N = el.lub.friction_force;
+    o.cam_torque_Nm = el.lub.cam_torque;
+    o.film_thickness_m = o.normal_force_N > kFilmReportLoadFloor_N ? el.film : NAN;
+    o.entraining_velocity_m_s = el.lub.entraining_velocity_m_s;
+    o.contact_offset_m = el.lub.contact_offset_m;
+    const auto& conns = m.full().connections();
+    auto bilateral = [&](int ci) {
+      const auto& c = conns[static_cast<std::size_t>(ci)];
+      double d = 0, dr = 0;
+      for (const auto& [j, aj] : c.a) {
+        d += aj * q[j];
+        dr += aj * m.dof_velocity(j, eta_dot, el.u_dot);
+      }
+      return c.stiffness * d + c.damping * dr;
+    };
+    o.pushrod_force_N = bilateral(ValveTrainElement::kPushrodSpring);
+    const auto& p = m.full().parameters();
+    o.spring_force_N = p.spring.preload_N + bilateral(ValveTrainElement::kSpringSegments + p.spring.elements - 1);
+    o.seat_force_N = el.forces.contact_N[2];
+    o.valve_disp_m = q[ValveTrainElement::kValveLower];
+    o.valve_vel_m_s = m.dof_velocity(ValveTrainElement::kValveLower, eta_dot, el.u_dot);
+    o.valve_accel_mps2 = m.valve_accel(a_.data() + el.offset, el.u_ddot);
+    o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
+    o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
+    o.angular_deviation_rad = cphi[el.cam];
+  }
+}
+
+std::vector<double> RealtimeModel::linearised_frequencies_hz() {
+  // Every valve open (lift at the lobe centre, where the contact offset vanishes, as the
+  // reference's modal analysis assumes), input at rest, no friction; the Jacobian of the
+  // accelerations by central differences. The modal coordinates have unit mass, so the
+  // eigenvalues of -A are w^2 (A is not exactly symmetric: the lagged shaft coupling).
+  const std::vector<double> x_saved = x_, v_saved = v_, a_saved = a_;
+  const double t_saved = t_;
+  linearising_ = quasi_static_ = true;
+  std::vector<double> x(static_cast<std::size_t>(n_), 0.0), zero(x.size(), 0.0), ap(x.size()), am(x.size());
+  static_state(t_, x);
+  const Eigen::VectorXd fy = shaft_->fy, fz = shaft_->fz, tq = shaft_->torque;
+  std::vector<ReducedElement::Forces> warm;
+  for (const auto& el : elements_) warm.push_back(el.forces);
+  auto accelerations = [&](std::vector<double>& xs, std::vector<double>& out) {
+    shaft_->fy = fy;
+    shaft_->fz = fz;
+    shaft_->torque = tq;
+    for (std::size_t i = 0; i < elements_.size(); ++i) elements_[i].forces = warm[i];
+    evaluate(t_, xs.data(), zero.data(), out.data());
+  };
+  Eigen::MatrixXd jac(n_, n_);
+  for (int c = 0; c < n_; ++c) {
+    const double h = 1e-6 * std::max(1e-3, std::abs(x[static_cast<std::size_t>(c)]));
+    std::vector<double> xp = x, xm = x;
+    xp[static_cast<std::size_t>(c)] += h;
+    xm[static_cast<std::size_t>(c)] -= h;
+    accelerations(xp, ap);
+    accelerations(xm, am);
+    for (int r = 0; r < n_; ++r) jac(r, c) = (ap[static_cast<std::size_t>(r)] - am[static_cast<std::size_t>(r)]) / (2 * h);
+  }
+  linearising_ = quasi_static_ = false;
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(-jac, false).eigenvalues();
+  std::vector<double> hz;
+  for (int i = 0; i < ev.size(); ++i) hz.push_back(std::sqrt(std::max(0.0, ev[i].real())) / (2 * M_PI));
+  std::sort(hz.begin(), hz.end());
+  // Back to where the run was.
+  x_ = x_saved;
+  v_ = v_saved;
+  t_ = t_saved;
+  evaluate(t_, x_.data(), v_.data(), a_.data());
+  a_ = a_saved;
+  return hz;
+}
+
+}  // namespace valvetrain_hil::model
