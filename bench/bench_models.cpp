@@ -6,6 +6,8 @@
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/runtime/simulation.h"
 
+#include "results_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -89,18 +91,6 @@ int main(int argc, char** argv) {
   }
   out["realtime_scaling"] = scaling;
 
-  nlohmann::json all = nlohmann::json::object();
-  if (std::ifstream in(results); in) {
-    try {
-      in >> all;
-    } catch (...) {
-      all = nlohmann::json::object();
-    }
-  }
-  all["models"] = out;
-  const std::string tmp = results + ".partial";
-  std::ofstream(tmp) << all.dump(2) << "\n";
-  std::rename(tmp.c_str(), results.c_str());
-  std::printf("wrote %s (object \"models\")\n", results.c_str());
+  write_bench_object(results, "models", out);
   return 0;
 }

@@ -6,6 +6,8 @@
 #include "valvetrain_hil/solver/integrator.h"
 
 #include <Eigen/Eigenvalues>
+#include "results_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -101,18 +103,6 @@ int main(int argc, char** argv) {
     out["integrators"][solver::method_name(method)] = r;
     out[solver::method_name(method)] = r;  // reference.<integrator>.real_time_factor
   }
-  nlohmann::json all = nlohmann::json::object();
-  if (std::ifstream in(results); in) {
-    try {
-      in >> all;
-    } catch (...) {
-      all = nlohmann::json::object();
-    }
-  }
-  all["reference"] = out;
-  const std::string tmp = results + ".partial";
-  std::ofstream(tmp) << all.dump(2) << "\n";
-  std::rename(tmp.c_str(), results.c_str());
-  std::printf("wrote %s (object \"reference\")\n", results.c_str());
+  write_bench_object(results, "reference", out);
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "valvetrain_hil/model/realtime_model.h"
 
+#include "valvetrain_hil/model/cam_tappet_parameters.h"
 #include "valvetrain_hil/model/camshaft_fe.h"
 #include "valvetrain_hil/model/ehl_line_contact.h"
 #include "valvetrain_hil/model/lubricant.h"
@@ -171,9 +172,6 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     profile_index[name] = static_cast<int>(profiles_.size());
     profiles_.emplace_back(table);
   }
-  const double e_red = reduced_modulus(e.surfaces.cam_youngs_modulus_Pa, e.surfaces.cam_poisson_ratio,
-                                       e.surfaces.tappet_youngs_modulus_Pa, e.surfaces.tappet_poisson_ratio);
-  const double eta0 = viscosity_at(e.lubricant, e.lubricant.temperature_K);
   elements_.resize(static_cast<std::size_t>(nc));
   int offset = 0;
   for (int j = 0; j < nc; ++j) {
@@ -196,17 +194,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     el.offset = offset;
     offset += el.model->modes();
     const auto& ct = el.model->full().connections()[ValveTrainElement::kCamTappet];
-    el.contact.law = ContactLaw::make(ct.stiffness, ct.damping, p.spring.preload_N * p.rocker.ratio);
-    el.contact.base_circle_radius_m = cam.base_circle_radius_m;
-    el.contact.length_m = cam.width_m;
-    el.contact.reduced_modulus_Pa = e_red;
-    el.contact.viscosity_Pa_s = eta0;
-    el.contact.pressure_viscosity_1_Pa = e.lubricant.pressure_viscosity_1_Pa;
-    el.contact.limiting_shear_stress_Pa = e.lubricant.limiting_shear_stress_Pa;
-    el.contact.roughness_m = e.surfaces.composite_roughness_m;
-    el.contact.boundary_friction = e.surfaces.boundary_friction_coefficient;
-    el.contact.eta_beta_sigma = e.surfaces.asperity_eta_beta_sigma;
-    el.contact.sigma_over_beta = e.surfaces.asperity_sigma_over_beta;
+    el.contact = cam_tappet_parameters(e, cam, ContactLaw::make(ct.stiffness, ct.damping, p.spring.preload_N * p.rocker.ratio));
     layout_.element_names.push_back(el.name);
   }
   s.y.offset = offset;

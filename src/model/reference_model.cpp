@@ -1,5 +1,6 @@
 #include "valvetrain_hil/model/reference_model.h"
 
+#include "valvetrain_hil/model/cam_tappet_parameters.h"
 #include "valvetrain_hil/model/ehl_line_contact.h"
 #include "valvetrain_hil/model/lubricant.h"
 #include "valvetrain_hil/model/phasing.h"
@@ -120,9 +121,6 @@ ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std:
     profile_index[name] = static_cast<int>(profiles_.size());
     profiles_.emplace_back(table);
   }
-  const double e_red = reduced_modulus(e.surfaces.cam_youngs_modulus_Pa, e.surfaces.cam_poisson_ratio,
-                                       e.surfaces.tappet_youngs_modulus_Pa, e.surfaces.tappet_poisson_ratio);
-  const double eta0 = viscosity_at(e.lubricant, e.lubricant.temperature_K);
 
   constant_force_ = Eigen::VectorXd::Zero(nq_);
   elements_.resize(static_cast<std::size_t>(ne_));
@@ -144,18 +142,8 @@ ReferenceModel::ReferenceModel(const EngineParameters& e, const std::vector<std:
     const auto& conns = se.model.connections();
     const double f0 = el.params.spring.preload_N, ratio = el.params.rocker.ratio;
     const auto& ct_conn = conns[ValveTrainElement::kCamTappet];
-    el.cam.law = ContactLaw::make(ct_conn.stiffness, ct_conn.damping, f0 * ratio,
-                                  options_.contact_width_fraction);
-    el.cam.base_circle_radius_m = cam.base_circle_radius_m;
-    el.cam.length_m = cam.width_m;
-    el.cam.reduced_modulus_Pa = e_red;
-    el.cam.viscosity_Pa_s = eta0;
-    el.cam.pressure_viscosity_1_Pa = e.lubricant.pressure_viscosity_1_Pa;
-    el.cam.limiting_shear_stress_Pa = e.lubricant.limiting_shear_stress_Pa;
-    el.cam.roughness_m = e.surfaces.composite_roughness_m;
-    el.cam.boundary_friction = e.surfaces.boundary_friction_coefficient;
-    el.cam.eta_beta_sigma = e.surfaces.asperity_eta_beta_sigma;
-    el.cam.sigma_over_beta = e.surfaces.asperity_sigma_over_beta;
+    el.cam = cam_tappet_parameters(e, cam, ContactLaw::make(ct_conn.stiffness, ct_conn.damping, f0 * ratio,
+                                                            options_.contact_width_fraction));
     const std::pair<int, double> refs[] = {{ValveTrainElement::kTappetPushrod, f0 * ratio},
                                            {ValveTrainElement::kPushrodRocker, f0 * ratio},
                                            {ValveTrainElement::kRockerValve, f0},
