@@ -163,3 +163,14 @@ TEST(RealtimeModel, NonFiniteStateIsReportedWithElementAndTime) {
       if (!m.step(m.step_s())) throw std::runtime_error(m.failure_reason());
   });
 }
+
+TEST(RealtimeModel, AStepBeyondVerletsStabilityIsRefused) {
+  RealtimeModelOptions o;
+  o.step_s = 1e-4;  // w h = 2.4 at the highest retained 3.9 kHz
+  try {
+    RealtimeModel m(engine(), {"In.2"}, SpeedProfile::constant(700 * M_PI / 30), o);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("stability limit"), std::string::npos) << e.what();
+  }
+}

@@ -224,6 +224,12 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   retained_.max_modal_damping_1_s = c_max;
   const double h_freq = 1.0 / (options_.steps_per_period * high), h_damp = 0.5 / c_max;
   step_ = options_.step_s > 0.0 ? options_.step_s : std::min(h_freq, h_damp);
+  // A given step beyond Verlet's stability (w h < 2, explicit damping h c < 2) would only blow up.
+  if (2 * M_PI * high * step_ >= 2.0 || c_max * step_ >= 2.0)
+    throw std::invalid_argument("realtime step " + std::to_string(step_ * 1e6) + " us is beyond the "
+                                "stability limit of " + std::to_string(std::min(2.0 / (2 * M_PI * high), 2.0 / c_max) * 1e6) +
+                                " us (highest retained " + std::to_string(high) + " Hz); the default step is " +
+                                std::to_string(std::min(h_freq, h_damp) * 1e6) + " us");
 
   layout_.model_name = "realtime";
   char desc[256];
