@@ -35,10 +35,6 @@ EngineParameters engine() {
   return config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
 }
 
-struct Run {
-  std::vector<Sample> samples;
-};
-
 /// Samples at 20 kHz over `revolutions` cam revolutions; only the last one is kept.
 std::vector<Sample> last_revolution(runtime::ModelKind kind, const EngineParameters& e,
                                     const std::vector<std::string>& active, double rpm, int revolutions) {

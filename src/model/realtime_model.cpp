@@ -61,10 +61,9 @@ struct ShaftPart {
   Eigen::MatrixXd shapes;
 };
 
-int cutoff_check(int modes, double cutoff_hz, const char* what) {
+void cutoff_check(int modes, double cutoff_hz, const char* what) {
   if (modes < 1)
     throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) + " Hz keeps no " + what + " mode");
-  return modes;
 }
 }  // namespace
 
