@@ -47,6 +47,8 @@ add_library(vt_model
   src/model/realtime_model.cpp)
 target_include_directories(vt_model PUBLIC include)
 target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
+# The real-time model's modal loops say where reordering a sum is fine (omp simd); no OpenMP runtime.
+target_compile_options(vt_model PRIVATE -fopenmp-simd)
 
 # --- configuration: YAML -> parameter structs -------------------------------------------
 add_library(vt_config
@@ -127,7 +129,7 @@ if(CATKIN_ENABLE_TESTING)
 
   set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
-  foreach(t periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
+  foreach(t modal_flow periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
           camshaft_fe valve_train_element modal_reduction cam_tappet_contact)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} vt_model vt_config ${GTEST_MAIN_LIBRARIES})

@@ -38,7 +38,8 @@ const char* kHelp =
     "                         reduction below --cutoff-hz, fixed step) or kinematic (rigid\n"
     "                         shaft and trains, closed form)\n"
     "  --integrator NAME      reference: cvode-bdf (default), cvode-adams, erk-fixed;\n"
-    "                         realtime: verlet (default, the only fixed-step scheme it has)\n"
+    "                         realtime: verlet (default) or trigonometric (fixed steps;\n"
+    "                         README, \"Two models\")\n"
     "  --rtol X               relative tolerance (default 1e-6)\n"
     "  --fixed-step S         step of erk-fixed, or of realtime [s] (default 1e-6; realtime:\n"
     "                         1 / (10 x the highest retained frequency))\n"
@@ -100,9 +101,13 @@ int run_simulate(const std::vector<std::string>& argv) {
     kind = runtime::model_from_name(args.value("--model").value_or("reference"));
     if (kind == runtime::ModelKind::Realtime) {
       const std::string integrator = args.value("--integrator").value_or("verlet");
-      if (integrator != "verlet")
+      if (integrator == "verlet")
+        realtime.scheme = model::RealtimeScheme::Verlet;
+      else if (integrator == "trigonometric")
+        realtime.scheme = model::RealtimeScheme::Trigonometric;
+      else
         throw std::invalid_argument("--integrator '" + integrator +
-                                    "': the realtime model steps with verlet only (a fixed-step scheme)");
+                                    "': the realtime model steps with verlet or trigonometric (fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
       if (args.has("--cutoff-hz")) throw std::invalid_argument("--cutoff-hz: only with --model realtime");
@@ -231,8 +236,8 @@ int run_simulate(const std::vector<std::string>& argv) {
               wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
   if (kind == runtime::ModelKind::Realtime) {
     const auto st = sim->statistics();
-    std::printf("  solver verlet, fixed step %.2f us: %ld steps, %ld evaluations\n", st.last_step_s * 1e6,
-                st.steps, st.rhs_evaluations);
+    std::printf("  solver %s, fixed step %.2f us: %ld steps, %ld evaluations\n", model::to_string(realtime.scheme),
+                st.last_step_s * 1e6, st.steps, st.rhs_evaluations);
   } else if (sim->integrator_name() != "none") {
     const auto st = sim->statistics();
     std::printf("  solver %s, rtol %g: %ld steps, %ld RHS, %ld Jacobians, %ld linear set-ups, "

@@ -23,7 +23,8 @@ struct ShaftPart {
   int offset = 0, modes = 0;          // first state index, retained modes
   Eigen::MatrixXd at_cams;            // cams x modes
   Eigen::MatrixXd at_nodes;           // nodes x modes (node 0 row zero when prescribed)
-  Eigen::MatrixXd damping;            // modes x modes
+  Eigen::MatrixXd damping;            // modes x modes (symmetric)
+  Eigen::MatrixXd damping_coupling;   // the same without its diagonal
   Eigen::VectorXd omega2;
   Eigen::MatrixXd residual;           // cams x cams [m/N] or [rad/(N m)]
   Eigen::MatrixXd residual_lagged;    // residual without its diagonal (bending) or all (torsion)
@@ -76,7 +77,7 @@ struct RealtimeModel::Shaft {
   Eigen::VectorXd fy, fz, torque;
   Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
-  Eigen::VectorXd ny, nz, nt, nt_rate, cy, cz, cphi, q;
+  Eigen::VectorXd ny, nz, nt, nt_rate, cy, cz, cphi;
 };
 
 struct RealtimeModel::Element {
@@ -87,6 +88,9 @@ struct RealtimeModel::Element {
   double lobe_centre_rad = 0.0;
   CamTappetParameters contact;
   std::unique_ptr<ReducedElement> model;
+  // The outputs that are linear in the state, built once.
+  ReducedElement::Probe tappet_disp, valve_disp, valve_vel, pushrod_force, spring_force;
+  double spring_preload_N = 0.0;
   double film = 1e-6;
   // Last evaluation, for the film update and the outputs.
   ReducedElement::Forces forces;
@@ -102,9 +106,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     throw std::invalid_argument("the camshaft has no journals: the real-time model needs them to "
                                 "hold the shaft in bending (camshaft.journals)");
   if (!(options_.cutoff_hz > 0.0)) throw std::invalid_argument("realtime cut-off must be > 0 Hz");
-  if (!(options_.steps_per_period >= 2 * M_PI / 2.0))
-    throw std::invalid_argument("realtime steps per period must be >= pi (Verlet's stability limit)");
+  if (!(options_.steps_per_period > 2.0))
+    throw std::invalid_argument("realtime steps per period must be > 2 (the highest retained mode sampled above its Nyquist rate)");
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
+  stiffness_in_kicks_ = options_.scheme == RealtimeScheme::Verlet;
   const CamshaftFe fe(e.camshaft, e.cams, MassMatrix::Lumped);
   const int nodes = fe.node_count();
   Shaft& s = *shaft_;
@@ -189,7 +194,13 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
     el.model = std::make_unique<ReducedElement>(p, fc);
-    if (s.q.size() < el.model->full().dof_count()) s.q = Eigen::VectorXd::Zero(el.model->full().dof_count());
+    const ReducedElement& rm = *el.model;
+    el.tappet_disp = rm.displacement(ValveTrainElement::kTappet);
+    el.valve_disp = rm.displacement(ValveTrainElement::kValveLower);
+    el.valve_vel = rm.velocity(ValveTrainElement::kValveLower);
+    el.pushrod_force = rm.connection_force(ValveTrainElement::kPushrodSpring);
+    el.spring_force = rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1);
+    el.spring_preload_N = p.spring.preload_N;
     el.offset = offset;
     offset += el.model->modes();
     const auto& ct = el.model->full().connections()[ValveTrainElement::kCamTappet];
@@ -200,7 +211,31 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.z.offset = s.y.offset + s.y.modes;
   s.torsion.offset = s.z.offset + s.z.modes;
   n_ = s.torsion.offset + s.torsion.modes;
-  for (auto* v : {&x_, &v_, &a_, &v_half_, &v_pred_}) v->assign(static_cast<std::size_t>(n_), 0.0);
+  for (auto* v : {&x_, &v_, &a_, &v_pred_}) v->assign(static_cast<std::size_t>(n_), 0.0);
+  // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
+  own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
+  own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
+  flow_.assign(static_cast<std::size_t>(n_), ModalFlow());
+  double c_coupling = 0.0;  // the damping left explicit: between modes
+  for (auto& el : elements_) {
+    const auto k = el.model->modal_stiffness();
+    const auto c = el.model->modal_damping_diagonal();
+    for (int i = 0; i < el.model->modes(); ++i) {
+      own_stiffness_[static_cast<std::size_t>(el.offset + i)] = k[i];
+      own_damping_[static_cast<std::size_t>(el.offset + i)] = c[i];
+    }
+    c_coupling = std::max(c_coupling, el.model->coupling_damping_bound());
+  }
+  for (ShaftPart* part : {&s.y, &s.z, &s.torsion}) {
+    part->damping = 0.5 * (part->damping + part->damping.transpose()).eval();
+    part->damping_coupling = part->damping;
+    part->damping_coupling.diagonal().setZero();
+    c_coupling = std::max(c_coupling, part->damping_coupling.cwiseAbs().rowwise().sum().maxCoeff());
+    for (int i = 0; i < part->modes; ++i) {
+      own_stiffness_[static_cast<std::size_t>(part->offset + i)] = part->omega2[i];
+      own_damping_[static_cast<std::size_t>(part->offset + i)] = part->damping(i, i);
+    }
+  }
 
   retained_.bending_y_hz = s.y.hz;
   retained_.bending_z_hz = s.z.hz;
@@ -215,27 +250,31 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   for (const auto& el : elements_) high = std::max(high, el.model->highest_retained_hz());
   retained_.highest_hz = high;
   retained_.coordinates = n_;
-  // Damping is taken at a predicted velocity (explicit): it needs h c < 2 for the largest
-  // modal damping c (the Rayleigh stiffness term overdamps high shaft modes); kept at 1/4 of it.
-  double c_max = 0.0;
-  for (const ShaftPart* p : {&s.y, &s.z, &s.torsion}) c_max = std::max(c_max, p->damping.diagonal().maxCoeff());
-  for (const auto& el : elements_) c_max = std::max(c_max, el.model->max_modal_damping());
-  retained_.max_modal_damping_1_s = c_max;
-  const double h_freq = 1.0 / (options_.steps_per_period * high), h_damp = 0.5 / c_max;
+  // The damping between modes is taken at a predicted velocity (explicit): it needs h c < 2
+  // for its largest row sum c (a bound of its spectral radius); kept at 1/4 of that.
+  retained_.coupling_damping_1_s = c_coupling;
+  const double h_freq = 1.0 / (options_.steps_per_period * high);
+  const double h_damp = c_coupling > 0.0 ? 0.5 / c_coupling : h_freq;
   step_ = options_.step_s > 0.0 ? options_.step_s : std::min(h_freq, h_damp);
-  // A given step beyond Verlet's stability (w h < 2, explicit damping h c < 2) would only blow up.
-  if (2 * M_PI * high * step_ >= 2.0 || c_max * step_ >= 2.0)
+  // Beyond these a step would only blow up: Verlet needs w h < 2; the trigonometric scheme
+  // w h < pi (the kicks would alias onto the mode: the impulse method's resonance); the
+  // explicit damping between modes h c < 2.
+  const double w_high = 2 * M_PI * high;
+  const double h_limit = std::min(stiffness_in_kicks_ ? 2.0 / w_high : M_PI / w_high,
+                                  c_coupling > 0.0 ? 2.0 / c_coupling : 1e300);
+  if (step_ >= h_limit)
     throw std::invalid_argument("realtime step " + std::to_string(step_ * 1e6) + " us is beyond the "
-                                "stability limit of " + std::to_string(std::min(2.0 / (2 * M_PI * high), 2.0 / c_max) * 1e6) +
-                                " us (highest retained " + std::to_string(high) + " Hz); the default step is " +
+                                "stability limit of " + std::to_string(h_limit * 1e6) + " us of the " +
+                                to_string(options_.scheme) + " scheme (highest retained mode " +
+                                std::to_string(high) + " Hz); the default step is " +
                                 std::to_string(std::min(h_freq, h_damp) * 1e6) + " us");
 
   layout_.model_name = "realtime";
   char desc[256];
   std::snprintf(desc, sizeof desc,
                 "realtime: modal reduction of the reference model below %.0f Hz (%d coordinates, "
-                "highest retained %.0f Hz), Verlet at a fixed %.1f us step",
-                options_.cutoff_hz, n_, high, step_ * 1e6);
+                "highest retained %.0f Hz), %s scheme at a fixed %.1f us step",
+                options_.cutoff_hz, n_, high, to_string(options_.scheme), step_ * 1e6);
   layout_.model_description = desc;
   layout_.node_positions_m = fe.node_positions_m();
   reset(0.0);
@@ -243,7 +282,11 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
 
 RealtimeModel::~RealtimeModel() = default;
 
-void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a) {
+const char* to_string(RealtimeScheme s) {
+  return s == RealtimeScheme::Verlet ? "verlet" : "trigonometric";
+}
+
+void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a, bool coupling_only) {
   ++evaluations_;
   Shaft& s = *shaft_;
   const DriveState drive = speed_.at(t);
@@ -272,7 +315,10 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     // The input's acceleration from the cam alone (the shaft's share is of the retained modes).
     el.u_ddot = quasi_static_ ? 0.0 : el.lift.pseudo_accel_m_rad2 * el.w_local * el.w_local +
                                           el.lift.velocity_m_rad * drive.accel_rad_s2;
-    el.forces = el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces);
+    el.forces = coupling_only
+                    ? el.model->coupling(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset,
+                                         stiffness_in_kicks_, el.forces)
+                    : el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces);
     const double fn = el.forces.contact_N[0];
     el.lub.normal_force = fn;
     cam_tappet_lubrication<double>(el.contact, el.lift.lift_m, el.lift.velocity_m_rad,
@@ -288,13 +334,23 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   Eigen::Map<Eigen::VectorXd> ay(a + s.y.offset, s.y.modes), az(a + s.z.offset, s.z.modes),
       at(a + s.torsion.offset, s.torsion.modes);
   ay.noalias() = s.y.at_cams.transpose() * s.fy;
-  ay.noalias() -= s.y.damping * vy;
-  ay -= s.y.omega2.cwiseProduct(xy);
   az.noalias() = s.z.at_cams.transpose() * s.fz;
-  az.noalias() -= s.z.damping * vz;
-  az -= s.z.omega2.cwiseProduct(xz);
   at.noalias() = -(s.torsion.at_cams.transpose() * s.torque);
   if (!linearising_) at += s.torsion.inertia_load * drive.accel_rad_s2;
+  if (coupling_only) {
+    ay.noalias() -= s.y.damping_coupling * vy;
+    az.noalias() -= s.z.damping_coupling * vz;
+    at.noalias() -= s.torsion.damping_coupling * vt;
+    if (!stiffness_in_kicks_) return;
+    ay -= s.y.omega2.cwiseProduct(xy);
+    az -= s.z.omega2.cwiseProduct(xz);
+    at -= s.torsion.omega2.cwiseProduct(xt);
+    return;
+  }
+  ay.noalias() -= s.y.damping * vy;
+  ay -= s.y.omega2.cwiseProduct(xy);
+  az.noalias() -= s.z.damping * vz;
+  az -= s.z.omega2.cwiseProduct(xz);
   at.noalias() -= s.torsion.damping * vt;
   at -= s.torsion.omega2.cwiseProduct(xt);
 }
@@ -304,24 +360,38 @@ void RealtimeModel::update_films(double h) {
     if (!(el.lub.normal_force > 0.0) || !(el.rho > 0.0)) continue;  // separated: film held
     const double target = el.lub.film_dh_m;
     const double relaxed = target + (el.film - target) * std::exp(-h / el.contact.track_time_s);
-    // Thinning is limited by the squeeze film: film_rate is max(track, -V_sq).
-    el.film = target < el.film ? std::max(relaxed, el.film + el.lub.film_rate * h) : relaxed;
+    // Thinning is limited by the squeeze film, h' >= -K h^1.5, whose solution is exact:
+    // h^-1/2 grows by K t / 2 (an explicit step of it thins too fast at a 50 us step).
+    if (target < el.film) {
+      const double squeezed = 1.0 / (1.0 / std::sqrt(el.film) + 0.5 * el.lub.squeeze_coefficient * h);
+      el.film = std::max(relaxed, squeezed * squeezed);
+    } else {
+      el.film = relaxed;
+    }
     el.film = std::max(el.film, 1e-9);
   }
 }
 
 bool RealtimeModel::step(double h) {
+  // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
+  // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
+  if (std::abs(h - flow_step_) > 1e-9 * h) {  // advance_to's equal steps differ in rounding only
+    for (int i = 0; i < n_; ++i)
+      flow_[i] = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
+    flow_step_ = h;
+  }
   const int n = n_;
   for (int i = 0; i < n; ++i) {
-    v_half_[i] = v_[i] + 0.5 * h * a_[i];
-    x_[i] += h * v_half_[i];
-    v_pred_[i] = v_half_[i] + 0.5 * h * a_[i];
+    const double kick = 0.5 * h * flow_[i].kick;
+    v_[i] += kick * a_[i];
+    flow_[i].apply(x_[i], v_[i]);
+    v_pred_[i] = v_[i] + kick * a_[i];  // the velocity-dependent coupling at a predicted velocity
   }
   t_ += h;
-  evaluate(t_, x_.data(), v_pred_.data(), a_.data());
+  evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
   double check = 0.0;
   for (int i = 0; i < n; ++i) {
-    v_[i] = v_half_[i] + 0.5 * h * a_[i];
+    v_[i] += 0.5 * h * flow_[i].kick * a_[i];
     check += a_[i];
   }
   update_films(h);
@@ -394,7 +464,7 @@ void RealtimeModel::reset(double t0) {
   // Films at their steady value, then the state's accelerations.
   static_state(t0, x0);
   for (auto& el : elements_) el.film = std::max(el.lub.film_dh_m, 1e-9);
-  evaluate(t0, x_.data(), v_.data(), a_.data());
+  evaluate(t0, x_.data(), v_.data(), a_.data(), true);
   steps_ = 0;
   evaluations_ = 0;
   failure_.clear();
@@ -442,38 +512,29 @@ void RealtimeModel::output(Sample& out) const {
   s.cphi.noalias() -= s.torsion.residual * s.torque;
   const Eigen::VectorXd &cy = s.cy, &cz = s.cz, &cphi = s.cphi;
   out.elements.resize(elements_.size());
-  Eigen::VectorXd& q = s.q;
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     const Element& el = elements_[i];
     ElementSample& o = out.elements[i];
     const ReducedElement& m = *el.model;
-    m.displacements(x_.data() + el.offset, el.u, el.u_dot, el.u_ddot, el.forces, q);
+    const double* eta = x_.data() + el.offset;
     const double* eta_dot = v_.data() + el.offset;
+    const auto measure = [&](const ReducedElement::Probe& p) {
+      return m.measure(p, eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces);
+    };
     o.lift_kin_m = el.lift.lift_m;
-    o.tappet_disp_m = q[ValveTrainElement::kTappet];
+    o.tappet_disp_m = measure(el.tappet_disp);
     o.normal_force_N = el.forces.contact_N[0];
     o.friction_force_N = el.lub.friction_force;
     o.cam_torque_Nm = el.lub.cam_torque;
     o.film_thickness_m = o.normal_force_N > kFilmReportLoadFloor_N ? el.film : NAN;
     o.entraining_velocity_m_s = el.lub.entraining_velocity_m_s;
     o.contact_offset_m = el.lub.contact_offset_m;
-    const auto& conns = m.full().connections();
-    auto bilateral = [&](int ci) {
-      const auto& c = conns[static_cast<std::size_t>(ci)];
-      double d = 0, dr = 0;
-      for (const auto& [j, aj] : c.a) {
-        d += aj * q[j];
-        dr += aj * m.dof_velocity(j, eta_dot, el.u_dot);
-      }
-      return c.stiffness * d + c.damping * dr;
-    };
-    o.pushrod_force_N = bilateral(ValveTrainElement::kPushrodSpring);
-    const auto& p = m.full().parameters();
-    o.spring_force_N = p.spring.preload_N + bilateral(ValveTrainElement::kSpringSegments + p.spring.elements - 1);
+    o.pushrod_force_N = measure(el.pushrod_force);
+    o.spring_force_N = el.spring_preload_N + measure(el.spring_force);
     o.seat_force_N = el.forces.contact_N[2];
-    o.valve_disp_m = q[ValveTrainElement::kValveLower];
-    o.valve_vel_m_s = m.dof_velocity(ValveTrainElement::kValveLower, eta_dot, el.u_dot);
-    o.valve_accel_mps2 = m.valve_accel(a_.data() + el.offset, el.u_ddot);
+    o.valve_disp_m = measure(el.valve_disp);
+    o.valve_vel_m_s = measure(el.valve_vel);
+    o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot);
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
     o.angular_deviation_rad = cphi[el.cam];
@@ -519,7 +580,7 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   x_ = x_saved;
   v_ = v_saved;
   t_ = t_saved;
-  evaluate(t_, x_.data(), v_.data(), a_.data());
+  evaluate(t_, x_.data(), v_.data(), a_.data(), true);
   a_ = a_saved;
   return hz;
 }

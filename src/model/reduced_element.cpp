@@ -38,6 +38,9 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz) 
   shapes_ = phi;
   phi_t_b_ = phi.transpose() * b;
   modal_damping_ = phi.transpose() * c * phi;
+  modal_damping_ = 0.5 * (modal_damping_ + modal_damping_.transpose()).eval();  // exactly symmetric
+  modal_damping_coupling_ = modal_damping_;
+  modal_damping_coupling_.diagonal().setZero();
   omega2_ = basis_.omega_rad_s.cwiseAbs2();
   Eigen::VectorXd f_const = Eigen::VectorXd::Zero(n), e_t = Eigen::VectorXd::Zero(n);
   f_const[ValveTrainElement::kValveUpper] = -f0;
@@ -68,26 +71,51 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz) 
   valve_row_ = phi.row(ValveTrainElement::kValveLower).transpose();
 }
 
-ReducedElement::Forces ReducedElement::evaluate(const double* eta_p, const double* eta_dot_p,
-                                                double u, double u_dot, double u_ddot, double* eta_ddot_p,
+ReducedElement::Forces ReducedElement::evaluate(const double* eta, const double* eta_dot, double u,
+                                                double u_dot, double u_ddot, double* eta_ddot,
                                                 const Forces& warm, double tolerance_N) const {
+  return evaluate_impl<true, true>(eta, eta_dot, u, u_dot, u_ddot, eta_ddot, warm, tolerance_N);
+}
+
+ReducedElement::Forces ReducedElement::coupling(const double* eta, const double* eta_dot, double u,
+                                                double u_dot, double u_ddot, double* coupling,
+                                                bool with_own_stiffness, const Forces& warm) const {
+  return with_own_stiffness
+             ? evaluate_impl<true, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm, kNewtonTolerance_N)
+             : evaluate_impl<false, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm, kNewtonTolerance_N);
+}
+
+template <bool kOwnStiffness, bool kOwnDamping>
+ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const double* eta_dot,
+                                                     double u, double u_dot, double u_ddot,
+                                                     double* eta_ddot, const Forces& warm,
+                                                     double tolerance_N) const {
+  // Plain loops over the modes: at a dozen modes Eigen's dynamic-size products cost more in
+  // dispatch than in arithmetic (perf: they were half of the step).
   const int m = modes();
-  Eigen::Map<const Eigen::VectorXd> eta(eta_p, m), eta_dot(eta_dot_p, m);
-  Eigen::Map<Eigen::VectorXd> eta_ddot(eta_ddot_p, m);
+  const double* bt = phi_t_b_.data();  // column j: contact j's modal participation
   const double f_in = k_ct_ * u + c_ct_ * u_dot;
   // Compressions without the corrections, and their rates (residual part quasi-static).
-  Eigen::Vector3d d_lin = res_const_ + res_input_ * f_in + res_inertia_ * u_ddot + input_coeff_ * u - gap_;
-  d_lin.noalias() += phi_t_b_.transpose() * eta;
-  d_lin += res_damping_ * u_dot;
-  Eigen::Vector3d rate = res_input_ * (k_ct_ * u_dot) + input_coeff_ * u_dot;
-  rate.noalias() += phi_t_b_.transpose() * eta_dot;
+  double d_lin[kContacts], rate[kContacts];
+  for (int j = 0; j < kContacts; ++j) {
+    const double* b = bt + j * m;
+    double d = 0.0, r = 0.0;
+#pragma omp simd reduction(+ : d, r)
+    for (int i = 0; i < m; ++i) {
+      d += b[i] * eta[i];
+      r += b[i] * eta_dot[i];
+    }
+    d_lin[j] = d + res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot +
+               input_coeff_[j] * u + res_damping_[j] * u_dot;
+    rate[j] = r + (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
+  }
   // Corrections g (actual force minus the base model's linear force) from
   // g = F(d_lin - R g): Newton on three unknowns from the previous evaluation's answer.
   Forces out;
   Eigen::Vector3d& g = out.correction_N;
   g = warm.correction_N;
   for (int it = 0; it < kNewtonIterations; ++it) {
-    const Eigen::Vector3d d = d_lin - residual_ * g;
+    const Eigen::Vector3d d = Eigen::Vector3d(d_lin[0], d_lin[1], d_lin[2]) - residual_ * g;
     Eigen::Vector3d res, slope;
     for (int j = 0; j < kContacts; ++j) {
       const ContactForce cf = model::evaluate(laws_[j], d[j], rate[j]);
@@ -104,9 +132,20 @@ ReducedElement::Forces ReducedElement::evaluate(const double* eta_p, const doubl
     const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
     g -= jac.inverse() * res;
   }
-  eta_ddot = modal_const_ + modal_input_ * f_in + modal_input_rate_ * u_dot - omega2_.cwiseProduct(eta);
-  eta_ddot.noalias() -= phi_t_b_ * g;
-  eta_ddot.noalias() -= modal_damping_ * eta_dot;
+#pragma omp simd
+  for (int i = 0; i < m; ++i)
+    eta_ddot[i] = modal_const_[i] + modal_input_[i] * f_in + modal_input_rate_[i] * u_dot -
+                  bt[i] * g[0] - bt[i + m] * g[1] - bt[i + 2 * m] * g[2];
+  // The modal damping is symmetric: row i is column i, a contiguous dot product.
+  const double* c = kOwnDamping ? modal_damping_.data() : modal_damping_coupling_.data();
+  for (int i = 0; i < m; ++i) {
+    const double* ci = c + i * m;
+    double d = 0.0;
+#pragma omp simd reduction(+ : d)
+    for (int j = 0; j < m; ++j) d += ci[j] * eta_dot[j];
+    eta_ddot[i] -= d;
+    if constexpr (kOwnStiffness) eta_ddot[i] -= omega2_[i] * eta[i];
+  }
   return out;
 }
 
@@ -134,15 +173,61 @@ double ReducedElement::valve_accel(const double* eta_ddot, double u_ddot) const 
   return valve_row_.dot(Eigen::Map<const Eigen::VectorXd>(eta_ddot, modes())) + valve_input_accel_ * u_ddot;
 }
 
-double ReducedElement::dof_velocity(int dof, const double* eta_dot, double u_dot) const {
-  return shapes_.row(dof).dot(Eigen::Map<const Eigen::VectorXd>(eta_dot, modes())) + psi_[dof] * u_dot;
+double ReducedElement::valve_accel_from_coupling(const double* eta, const double* eta_dot,
+                                                 const double* coupling, bool with_own_stiffness,
+                                                 double u_ddot) const {
+  double a = valve_input_accel_ * u_ddot;
+  for (int i = 0; i < modes(); ++i)
+    a += valve_row_[i] * (coupling[i] - (with_own_stiffness ? 0.0 : omega2_[i] * eta[i]) -
+                          modal_damping_(i, i) * eta_dot[i]);
+  return a;
 }
 
-void ReducedElement::displacements(const double* eta, double u, double u_dot, double u_ddot,
-                                   const Forces& f, Eigen::VectorXd& q) const {
-  q.noalias() = shapes_ * Eigen::Map<const Eigen::VectorXd>(eta, modes());
-  q += g_res_const_ + g_res_input_ * (k_ct_ * u + c_ct_ * u_dot) + g_res_inertia_ * u_ddot;
-  q.noalias() -= g_res_b_ * f.correction_N;
+ReducedElement::Probe ReducedElement::displacement(int dof) const {
+  Probe p;
+  p.on_eta = shapes_.row(dof).transpose();
+  p.on_eta_dot = ModalVector::Zero(modes());
+  p.constant = g_res_const_[dof];
+  p.on_input_force = g_res_input_[dof];
+  p.on_u_ddot = g_res_inertia_[dof];
+  p.on_correction = -g_res_b_.row(dof).transpose();
+  return p;
+}
+
+ReducedElement::Probe ReducedElement::velocity(int dof) const {
+  Probe p;
+  p.on_eta = ModalVector::Zero(modes());
+  p.on_eta_dot = shapes_.row(dof).transpose();
+  p.on_u_dot = psi_[dof];
+  return p;
+}
+
+ReducedElement::Probe ReducedElement::connection_force(int connection) const {
+  const auto& c = full_.connections().at(static_cast<std::size_t>(connection));
+  Probe p;
+  p.on_eta = p.on_eta_dot = ModalVector::Zero(modes());
+  for (const auto& [dof, a] : c.a) {
+    const Probe d = displacement(dof), v = velocity(dof);
+    p.on_eta += c.stiffness * a * d.on_eta;
+    p.on_eta_dot += c.damping * a * v.on_eta_dot;
+    p.constant += c.stiffness * a * d.constant;
+    p.on_input_force += c.stiffness * a * d.on_input_force;
+    p.on_u_ddot += c.stiffness * a * d.on_u_ddot;
+    p.on_correction += c.stiffness * a * d.on_correction;
+    p.on_u_dot += c.damping * a * v.on_u_dot;
+  }
+  p.on_u += c.stiffness * c.a_input;
+  p.on_u_dot += c.damping * c.a_input;
+  return p;
+}
+
+double ReducedElement::measure(const Probe& p, const double* eta, const double* eta_dot, double u,
+                               double u_dot, double u_ddot, const Forces& f) const {
+  const int m = modes();
+  double v = p.constant + p.on_u * u + p.on_u_dot * u_dot + p.on_u_ddot * u_ddot +
+             p.on_input_force * (k_ct_ * u + c_ct_ * u_dot) + p.on_correction.dot(f.correction_N);
+  for (int i = 0; i < m; ++i) v += p.on_eta[i] * eta[i] + p.on_eta_dot[i] * eta_dot[i];
+  return v;
 }
 
 Eigen::VectorXd ReducedElement::equilibrium(double u) const {

@@ -62,6 +62,9 @@ template <typename T>
 struct CamTappetResult {
   T normal_force, friction_force, cam_torque, film_rate;
   double film_dh_m;  ///< steady film (for output)
+  /// K of the squeeze-film thinning rate V_sq = K h^1.5 [1/(m^0.5 s)] (0 when separated): a
+  /// fixed-step scheme integrates h' = -K h^1.5 exactly with it.
+  double squeeze_coefficient = 0.0;
   double entraining_velocity_m_s, contact_offset_m, lift_m;
 };
 
@@ -93,6 +96,7 @@ void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s
     r.cam_torque = fn * s1;
     r.film_rate = T(0.0) * film;
     r.film_dh_m = p.max_film_m;
+    r.squeeze_coefficient = 0.0;
     return;
   }
   const double e_red = p.reduced_modulus_Pa, eta0 = p.viscosity_Pa_s;
@@ -102,7 +106,9 @@ void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s
                                                   p.pressure_viscosity_1_Pa);
   const T h_dh = h_dh_raw < p.max_film_m ? h_dh_raw : T(p.max_film_m);
   r.film_dh_m = value_of(h_dh);
-  const T v_sq = w_line * pow(h, 1.5) / (3.0 * std::sqrt(2.0) * M_PI * eta0 * pow(rho, 1.5));
+  const T squeeze = w_line / (3.0 * std::sqrt(2.0) * M_PI * eta0 * rho * sqrt(rho));
+  r.squeeze_coefficient = value_of(squeeze);
+  const T v_sq = squeeze * h * sqrt(h);
   const T track = (h_dh - film) / p.track_time_s;
   r.film_rate = track > -v_sq ? track : T(-v_sq);
 

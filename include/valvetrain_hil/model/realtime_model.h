@@ -11,16 +11,19 @@
 //  - the EHL film and friction (cam_tappet_contact.h's lubricated part) once per step, the
 //    film advanced by its exact relaxation toward the Dowson-Higginson value, limited by the
 //    squeeze film, so its 10 us time constant sets no step limit.
-// The scheme is velocity Verlet (one evaluation per step) with the velocity-dependent forces
-// taken at a predicted velocity; the step is 1 / (steps_per_period x the highest retained
-// frequency), which keeps w h <= 2 pi / steps_per_period, far inside Verlet's stability
-// limit w h < 2 (a margin of 3.2 at the default 10 steps per period), and h c <= 1/2 for the
-// largest modal damping c (explicit damping needs h c < 2).
+// The step kicks the coupling forces (contacts, damping between modes, the input) and moves
+// each modal coordinate by the exact flow of its own damping (modal_flow.h), so the
+// Rayleigh-overdamped high shaft modes set no step limit; its own stiffness goes in the kicks
+// (velocity Verlet, the default) or in the flow (trigonometric): RealtimeScheme. The
+// velocity-dependent forces are taken at a predicted velocity. The step is 1 / (steps_per_period
+// x the highest retained frequency): w h <= 2 pi / 10 by default, a margin of 3.2 to Verlet's
+// limit w h < 2, and h c <= 1/2 for the explicit damping between modes (largest row sum c).
 #pragma once
 
 #include "valvetrain_hil/model/cam_profile.h"
 #include "valvetrain_hil/model/cam_tappet_contact.h"
 #include "valvetrain_hil/model/engine_parameters.h"
+#include "valvetrain_hil/model/modal_flow.h"
 #include "valvetrain_hil/model/reduced_element.h"
 #include "valvetrain_hil/model/simulation_output.h"
 #include "valvetrain_hil/model/speed_profile.h"
@@ -33,11 +36,27 @@
 
 namespace valvetrain_hil::model {
 
+/// How a step treats each modal coordinate's own stiffness (its own damping is always in the
+/// exact flow, so the Rayleigh-overdamped high shaft modes set no step limit).
+enum class RealtimeScheme {
+  /// In the kicks (velocity Verlet): static and quasi-static (inertial) response exact; a mode
+  /// at w is stepped as if at w (1 + (w h)^2 / 24), +7 % for the top retained mode at the
+  /// default step. Needs w h < 2.
+  Verlet,
+  /// In the exact flow with filtered kicks (Gautschi's method, modal_flow.h): every retained
+  /// frequency exact at any step; the quasi-static inertia of the top modes is over by
+  /// ((w h / 2) / sin(w h / 2))^2, 14 % at the default step (peak cam force -3 %, measured).
+  /// Needs w h < pi.
+  Trigonometric,
+};
+const char* to_string(RealtimeScheme s);
+
 struct RealtimeModelOptions {
   double cutoff_hz = 4000.0;       ///< modes below it are kept, everywhere
   double steps_per_period = 10.0;  ///< of the highest retained frequency
   /// Fixed step [s]; 0: from steps_per_period.
   double step_s = 0.0;
+  RealtimeScheme scheme = RealtimeScheme::Verlet;
 };
 
 class RealtimeModel {
@@ -55,7 +74,7 @@ class RealtimeModel {
   /// Quasi-static start at t0 (as the reference model's: equilibrium under preloads and cam
   /// lifts, velocities from its rate of change, films at steady state).
   void reset(double t0);
-  /// One Verlet step of length h (normally step_s()). Returns false, with failure_reason(),
+  /// One step of length h (normally step_s()). Returns false, with failure_reason(),
   /// if the state stopped being finite.
   bool step(double h);
   /// Whole steps to model time t, of equal length no longer than step_s().
@@ -77,7 +96,8 @@ class RealtimeModel {
     std::vector<double> bending_y_hz, bending_z_hz, torsion_hz;  ///< the bare shaft's
     double highest_hz = 0.0;
     int coordinates = 0;  ///< modal coordinates in all
-    double max_modal_damping_1_s = 0.0;  ///< largest diagonal of the modal damping
+    /// Largest row sum of the damping between modes (the part integrated explicitly).
+    double coupling_damping_1_s = 0.0;
   };
   const Retained& retained() const { return retained_; }
   /// Natural frequencies [Hz] of the whole reduced model linearised as the reference's modal
@@ -89,7 +109,9 @@ class RealtimeModel {
  private:
   struct Element;
   struct Shaft;
-  void evaluate(double t, const double* x, const double* v, double* a);
+  /// Accelerations of the modal coordinates; with coupling_only, without each coordinate's own
+  /// stiffness and damping (what the step's exact flow integrates).
+  void evaluate(double t, const double* x, const double* v, double* a, bool coupling_only = false);
   void update_films(double h);
   double static_state(double t, std::vector<double>& x);
 
@@ -99,7 +121,12 @@ class RealtimeModel {
   std::vector<Element> elements_;
   std::vector<CamProfile> profiles_;
   int n_ = 0;  // modal coordinates in all
-  std::vector<double> x_, v_, a_, v_half_, v_pred_;
+  std::vector<double> x_, v_, v_pred_;
+  std::vector<double> a_;  // coupling accelerations of the last evaluation
+  std::vector<double> own_stiffness_, own_damping_;  // w_i^2, c_ii per coordinate
+  std::vector<ModalFlow> flow_;  // for a step of flow_step_
+  double flow_step_ = 0.0;
+  bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet
   double t_ = 0.0, step_ = 0.0;
   long steps_ = 0, evaluations_ = 0;
   bool prescribed_drive_ = true;

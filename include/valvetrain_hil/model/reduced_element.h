@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 
 #include <functional>
+#include <type_traits>
 
 namespace valvetrain_hil::model {
 
@@ -28,6 +29,17 @@ struct ReducedElementForces {
   Eigen::Vector3d correction_N = Eigen::Vector3d::Zero();
 };
 
+/// A linear output of a reduced chain (a displacement, a velocity, a bilateral spring's force):
+/// weights on the modal state and on the dropped modes' quasi-static terms, built once so that
+/// an output costs two dot products of the retained modes' length.
+struct ReducedElementProbe {
+  using ModalVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 48, 1>;
+  ModalVector on_eta, on_eta_dot;
+  double constant = 0.0, on_u = 0.0, on_u_dot = 0.0, on_u_ddot = 0.0;
+  double on_input_force = 0.0;  ///< times the closed cam spring's force k u + c u'
+  Eigen::Vector3d on_correction = Eigen::Vector3d::Zero();
+};
+
 class ReducedElement {
  public:
   static constexpr int kContacts = 3;  // cam-tappet, rocker-valve, valve seat
@@ -37,6 +49,7 @@ class ReducedElement {
   /// resolves).
   static constexpr double kNewtonTolerance_N = 1e-3;
   using ModalVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxModes, 1>;
+  static_assert(std::is_same_v<ModalVector, ReducedElementProbe::ModalVector>);
   using ModalMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxModes, kMaxModes>;
   using ModalByContact = Eigen::Matrix<double, Eigen::Dynamic, kContacts, 0, kMaxModes, kContacts>;
 
@@ -61,6 +74,17 @@ class ReducedElement {
                   double u_ddot, double* eta_ddot, const Forces& warm = Forces(),
                   double tolerance_N = kNewtonTolerance_N) const;
 
+  /// As evaluate(), without each mode's own damping (-c_ii eta_i') and, unless
+  /// with_own_stiffness, its own stiffness (-w_i^2 eta_i): the accelerations for a scheme that
+  /// integrates those exactly (modal_flow.h).
+  Forces coupling(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
+                  double* coupling, bool with_own_stiffness, const Forces& warm = Forces()) const;
+  /// Each mode's own stiffness w_i^2 and damping c_ii.
+  const ModalVector& modal_stiffness() const { return omega2_; }
+  ModalVector modal_damping_diagonal() const { return modal_damping_.diagonal(); }
+  /// Largest absolute row sum of the damping between modes (what coupling() leaves explicit).
+  double coupling_damping_bound() const { return modal_damping_coupling_.cwiseAbs().rowwise().sum().maxCoeff(); }
+
   /// The cam input u(t) and its rates (lift plus shaft deflection along the tappet axis).
   using Input = std::function<void(double t, double& u, double& u_dot, double& u_ddot)>;
   /// One classical Runge-Kutta step of (eta, eta_dot) from t to t + h; returns the contact
@@ -71,13 +95,21 @@ class ReducedElement {
   /// Valve acceleration from the modal accelerations and the input's (the dropped modes'
   /// quasi-static share), for outputs.
   double valve_accel(const double* eta_ddot, double u_ddot) const;
-  /// Displacements of all the chain's DOFs (ValveTrainElement's order): the modal part plus
-  /// the residual (quasi-static) response to the loads of this evaluation.
-  void displacements(const double* eta, double u, double u_dot, double u_ddot, const Forces& f,
-                     Eigen::VectorXd& q) const;
+  /// The same from coupling() accelerations and the modal state.
+  double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
+                                   bool with_own_stiffness, double u_ddot) const;
+  using Probe = ReducedElementProbe;
+  /// Displacement of one of the chain's DOFs (ValveTrainElement's order): the modal part plus
+  /// the dropped modes' quasi-static response to the loads of the evaluation.
+  Probe displacement(int dof) const;
   /// Velocity of one of the chain's DOFs: modal part plus the dropped modes' quasi-static
   /// following of the input.
-  double dof_velocity(int dof, const double* eta_dot, double u_dot) const;
+  Probe velocity(int dof) const;
+  /// Force of one of the chain's bilateral connections (ValveTrainElement::connections()).
+  Probe connection_force(int connection) const;
+  /// A probe's value for the state and input of an evaluation that returned f.
+  double measure(const Probe& p, const double* eta, const double* eta_dot, double u, double u_dot,
+                 double u_ddot, const Forces& f) const;
   /// Modal state of the static equilibrium at lift u (valve closed or open).
   Eigen::VectorXd equilibrium(double u) const;
 
@@ -88,7 +120,12 @@ class ReducedElement {
   ValveTrainElement full_;
   ModalBasis basis_;
   ModalByContact phi_t_b_;        // Phi^T B (m x 3)
-  ModalMatrix modal_damping_;     // Phi^T C Phi
+  template <bool kOwnStiffness, bool kOwnDamping>
+  Forces evaluate_impl(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
+                       double* eta_ddot, const Forces& warm, double tolerance_N) const;
+
+  ModalMatrix modal_damping_;     // Phi^T C Phi (symmetric)
+  ModalMatrix modal_damping_coupling_;  // the same without its diagonal
   ModalVector omega2_;            // retained w_i^2
   ModalVector modal_const_;       // Phi^T f_const
   ModalVector modal_input_;       // Phi^T e_t
@@ -96,10 +133,11 @@ class ReducedElement {
   Eigen::Matrix3d residual_;      // B^T G_res B
   Eigen::Vector3d res_const_, res_input_, res_inertia_, res_damping_, gap_, input_coeff_;
   Eigen::VectorXd psi_;  // G_res e_t k: the dropped modes' static response per unit u
-  Eigen::MatrixXd shapes_;        // Phi (n x m), outputs only
-  Eigen::MatrixXd g_res_b_;       // G_res B (n x 3), outputs only
-  Eigen::VectorXd g_res_const_, g_res_input_;  // G_res f_const, G_res e_t (n), outputs only
-  Eigen::VectorXd g_res_inertia_;  // -G_res M G_res e_t k (n), outputs only
+  // For building probes (outputs) only:
+  Eigen::MatrixXd shapes_;         // Phi (n x m)
+  Eigen::MatrixXd g_res_b_;        // G_res B (n x 3)
+  Eigen::VectorXd g_res_const_, g_res_input_;  // G_res f_const, G_res e_t (n)
+  Eigen::VectorXd g_res_inertia_;  // -G_res M G_res e_t k (n)
   double valve_input_accel_ = 0.0;  // valve's quasi-static acceleration per unit u
   double k_ct_ = 0, c_ct_ = 0;
   ContactLaw laws_[kContacts];
