@@ -70,9 +70,10 @@ target_link_libraries(vt_solver PUBLIC vt_model
           SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared)
 
 # --- runtime: model runs independent of ROS ----------------------------------------------
-add_library(vt_runtime src/runtime/simulation.cpp)
+find_package(Threads REQUIRED)
+add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp)
 target_include_directories(vt_runtime PUBLIC include)
-target_link_libraries(vt_runtime PUBLIC vt_model vt_solver)
+target_link_libraries(vt_runtime PUBLIC vt_model vt_solver Threads::Threads)
 
 # --- analysis ---------------------------------------------------------------------------
 add_library(vt_analysis src/analysis/run_summary.cpp)
@@ -146,6 +147,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_reference_dynamics PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_speed_profile test/test_speed_profile.cpp)
   target_link_libraries(test_speed_profile vt_config ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)
+  target_link_libraries(test_paced_simulation vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_run_summary test/test_run_summary.cpp)
   target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_reduced_element test/test_reduced_element.cpp)

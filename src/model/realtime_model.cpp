@@ -108,6 +108,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   if (!(options_.cutoff_hz > 0.0)) throw std::invalid_argument("realtime cut-off must be > 0 Hz");
   if (!(options_.steps_per_period > 2.0))
     throw std::invalid_argument("realtime steps per period must be > 2 (the highest retained mode sampled above its Nyquist rate)");
+  speed_.reserve_for_commands();
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
   stiffness_in_kicks_ = options_.scheme == RealtimeScheme::Verlet;
   const CamshaftFe fe(e.camshaft, e.cams, MassMatrix::Lumped);

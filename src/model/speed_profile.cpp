@@ -7,6 +7,28 @@ namespace valvetrain_hil::model {
 
 SpeedProfile SpeedProfile::constant(double w, double a0) { return SpeedProfile({0.0}, {w}, a0); }
 
+void SpeedProfile::reserve_for_commands() {
+  for (auto* v : {&t_, &w_, &angle_at_}) v->reserve(std::max<std::size_t>(v->size(), 2));
+}
+
+void SpeedProfile::command(double t, double target, double ramp) {
+  if (!(ramp > 0.0)) throw std::invalid_argument("speed command: the ramp rate must be > 0 rad/s^2");
+  const DriveState now = at(t);
+  t_.clear();
+  w_.clear();
+  angle_at_.clear();
+  t_.push_back(t);
+  w_.push_back(now.speed_rad_s);
+  angle_at_.push_back(now.angle_rad);
+  angle0_ = now.angle_rad - now.speed_rad_s * t;  // before t: held at the present speed
+  const double change = target - now.speed_rad_s;
+  if (change == 0.0) return;
+  const double t_end = t + std::abs(change) / ramp;
+  t_.push_back(t_end);
+  w_.push_back(target);
+  angle_at_.push_back(now.angle_rad + 0.5 * (now.speed_rad_s + target) * (t_end - t));
+}
+
 SpeedProfile::SpeedProfile(std::vector<double> t, std::vector<double> w, double a0)
     : t_(std::move(t)), w_(std::move(w)), angle0_(a0) {
   if (t_.empty() || t_.size() != w_.size())

@@ -93,7 +93,15 @@ class RealtimeSimulation : public Simulation {
     s.last_step_s = model_.step_s();
     return s;
   }
-  std::string integrator_name() const override { return "verlet"; }
+  std::string integrator_name() const override { return model::to_string(model_.options().scheme); }
+  bool command_speed(double t, double target, double ramp) override {
+    model_.command_speed(t, target, ramp);
+    return true;
+  }
+  bool reset() override {
+    model_.reset(model_.time_s());
+    return true;
+  }
 
  private:
   model::RealtimeModel model_;

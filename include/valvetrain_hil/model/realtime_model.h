@@ -87,6 +87,9 @@ class RealtimeModel {
   const OutputLayout& layout() const { return layout_; }
   std::string failure_reason() const { return failure_; }
   const SpeedProfile& speed() const { return speed_; }
+  /// Live speed: from model time t (>= time_s()), ramp toward target (SpeedProfile::command).
+  void command_speed(double t, double target_rad_s, double ramp_rad_s2) { speed_.command(t, target_rad_s, ramp_rad_s2); }
+  const Options& options() const { return options_; }
   long steps_taken() const { return steps_; }
   long evaluations() const { return evaluations_; }
 

@@ -30,6 +30,12 @@ class Simulation {
   /// Solver statistics (zeros for closed-form models).
   virtual solver::Statistics statistics() const { return {}; }
   virtual std::string integrator_name() const { return "none"; }
+  /// Live speed (the node): from model time t, ramp toward target at ramp_rad_s2. False if the
+  /// model cannot take a live speed (the reference model integrates a fixed profile).
+  virtual bool command_speed(double /*t*/, double /*target_rad_s*/, double /*ramp_rad_s2*/) { return false; }
+  /// Back to the quasi-static start at the present model time (allocates: not on the RT
+  /// thread while it runs). False if the model cannot.
+  virtual bool reset() { return false; }
   virtual double relative_tolerance() const { return 0.0; }
 };
 

@@ -1,0 +1,146 @@
+// A model run on a dedicated thread, paced to the wall clock or as fast as possible, whose
+// samples reach a consumer through a preallocated lock-free ring. ROS-free: the simulator
+// node and the CAN entry point drive the same loop.
+//
+// Realtime mode: the thread wakes on absolute deadlines (clock_nanosleep, CLOCK_MONOTONIC,
+// TIMER_ABSTIME) at the loop rate and integrates model time up to that tick's deadline on the
+// sample grid. A tick whose compute runs past the next deadline is a miss; what it did not
+// reach is backlog, integrated on the following ticks (at most max_catch_up ticks' worth per
+// tick): model time is never skipped (OverloadMonitor). A full ring drops the sample (counted)
+// but not the model time. Fast mode: no sleeping; a full ring makes the thread wait, it never
+// drops. Paused: the thread wakes at the loop rate and integrates nothing.
+//
+// After start() the thread allocates nothing, takes no lock and logs nothing (the Simulation
+// must not either: the real-time model does not; the reference model's SUNDIALS and KLU do).
+// Changes that allocate (reset) run on the caller's thread while the loop is parked.
+#pragma once
+
+#include "valvetrain_hil/model/simulation_output.h"
+#include "valvetrain_hil/runtime/latency_histogram.h"
+#include "valvetrain_hil/runtime/overload_monitor.h"
+#include "valvetrain_hil/runtime/realtime_setup.h"
+#include "valvetrain_hil/runtime/simulation.h"
+#include "valvetrain_hil/runtime/speed_arbiter.h"
+#include "valvetrain_hil/runtime/spsc_ring.h"
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace valvetrain_hil::runtime {
+
+enum class RunMode : std::uint8_t { Realtime = 0, Fast = 1, Paused = 2 };
+const char* to_string(RunMode m);
+/// "realtime", "fast", "paused"; throws std::invalid_argument naming the choices.
+RunMode run_mode_from_name(const std::string& name);
+
+struct PacedOptions {
+  double loop_rate_hz = 1000.0;
+  double sample_rate_hz = 20000.0;  ///< a whole multiple of the loop rate
+  double ring_seconds = 1.0;        ///< ring capacity in model time
+  double max_catch_up = 2.0;        ///< ticks' worth of samples one tick may integrate
+  double speed_ramp_rad_s2 = 50.0;  ///< live speed changes ramp at this rate
+  RunMode mode = RunMode::Realtime;
+  OverloadPolicy overload;
+  RealtimeSetupRequest realtime;
+};
+
+/// One sample on the ring: the model's sample, its index on the grid and the wall-clock
+/// (CLOCK_REALTIME) time of model time zero for its stamp.
+struct StampedSample {
+  model::Sample sample;
+  std::uint64_t index = 0;
+  double stamp_origin_s = 0.0;
+};
+
+/// What the loop reports (a consistent copy).
+struct PacedStatus {
+  RunMode mode = RunMode::Realtime;
+  double model_time_s = 0.0;
+  std::uint64_t ticks = 0, deadline_misses = 0, ring_drops = 0, samples = 0, solver_errors = 0;
+  int consecutive_misses = 0;
+  double backlog_s = 0.0;
+  bool degraded = false;
+  DegradedReason degraded_reason = DegradedReason::None;
+  SpeedSource speed_source = SpeedSource::Parameter;
+  double commanded_speed_rad_s = 0.0, model_speed_rad_s = 0.0;
+  bool live_speed = true;  ///< false: the model ignores speed commands (reference model)
+  LatencyHistogram wake_latency, compute;  ///< per tick [s]
+  double period_s = 0.0;
+  double real_time_factor = 0.0;  ///< model time over wall time since start
+  char last_error[256] = {0};
+};
+
+class PacedSimulation {
+ public:
+  /// @throws std::invalid_argument for inconsistent rates
+  PacedSimulation(std::unique_ptr<Simulation> sim, SpeedArbiter& speed, PacedOptions options);
+  ~PacedSimulation();
+  PacedSimulation(const PacedSimulation&) = delete;
+  PacedSimulation& operator=(const PacedSimulation&) = delete;
+
+  /// Starts the thread; the report says what real-time set-up held.
+  RealtimeSetupReport start();
+  void stop();
+
+  void set_mode(RunMode m);
+  /// Parks the loop, resets the model to its quasi-static start at the present model time,
+  /// clears a solver error, and resumes. False if the model cannot reset.
+  bool reset();
+  /// Parks the loop, runs f on the caller's thread with the Simulation, resumes.
+  void with_parked(const std::function<void(Simulation&)>& f);
+
+  SpscRing<StampedSample>& ring() { return *ring_; }
+  const model::OutputLayout& layout() const { return layout_; }
+  PacedStatus status() const;
+  const PacedOptions& options() const { return options_; }
+  /// Called by the loop after it reads the allocation-sensitive state each tick; for tests.
+  std::uint64_t ticks() const { return ticks_.load(std::memory_order_relaxed); }
+
+ private:
+  void run();
+  void tick(double deadline_s);
+  void park_if_requested();
+  void anchor(double now_s);
+  bool produce(std::uint64_t index);
+  void publish_status(double now_s);
+
+  std::unique_ptr<Simulation> sim_;
+  SpeedArbiter& speed_;
+  PacedOptions options_;
+  model::OutputLayout layout_;
+  std::unique_ptr<SpscRing<StampedSample>> ring_;
+  StampedSample scratch_;  // where a sample goes when the ring is full (realtime mode)
+  int samples_per_tick_ = 20;
+  double period_s_ = 1e-3;
+
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<RunMode> mode_{RunMode::Realtime};
+  std::atomic<bool> park_request_{false}, parked_{false};
+  std::atomic<std::uint64_t> ticks_{0};
+  RealtimeSetupReport setup_report_;
+  std::atomic<bool> started_{false};
+
+  // Loop state (RT thread only).
+  std::uint64_t next_index_ = 1;  // next sample to integrate (0 is the start, pushed at start)
+  double anchor_wall_s_ = 0.0;    // monotonic time at which ...
+  std::uint64_t anchor_index_ = 0;  // ... the loop stood at this sample
+  double stamp_origin_s_ = 0.0;   // CLOCK_REALTIME of model time 0
+  double start_wall_s_ = 0.0, start_model_s_ = 0.0;
+  std::uint64_t applied_speed_seq_ = ~0ull;
+  RunMode last_mode_ = RunMode::Realtime;
+  OverloadMonitor monitor_;
+  PacedStatus local_;  // the RT thread's working copy
+
+  // Status hand-over: the RT thread copies local_ here when try_lock succeeds (it never
+  // waits: a reader holding the lock costs it one tick's update).
+  mutable std::mutex status_mutex_;
+  PacedStatus shared_;
+};
+
+}  // namespace valvetrain_hil::runtime

@@ -1,0 +1,59 @@
+// Which camshaft speed command is in force: the most recent one from any source (the start
+// parameter, the speed_command topic, the set_speed service, the CAN bench speed), read by
+// the real-time thread without a lock. Producers (any thread) serialise among themselves with
+// a mutex; the reader retries a sequence lock, so it never waits on a producer.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+
+namespace valvetrain_hil::runtime {
+
+enum class SpeedSource : std::uint8_t { Parameter = 0, Topic = 1, Service = 2, Can = 3 };
+const char* to_string(SpeedSource s);
+
+struct SpeedCommand {
+  double speed_rad_s = 0.0;
+  SpeedSource source = SpeedSource::Parameter;
+  std::uint64_t sequence = 0;  ///< increases with every command
+};
+
+class SpeedArbiter {
+ public:
+  explicit SpeedArbiter(double start_speed_rad_s) { command(SpeedSource::Parameter, start_speed_rad_s); }
+
+  void command(SpeedSource source, double speed_rad_s) {
+    std::lock_guard<std::mutex> lock(producers_);
+    const std::uint64_t s = seq_.load(std::memory_order_relaxed);
+    seq_.store(s + 1, std::memory_order_relaxed);  // odd: writing
+    std::atomic_thread_fence(std::memory_order_release);
+    speed_.store(speed_rad_s, std::memory_order_relaxed);
+    source_.store(static_cast<std::uint8_t>(source), std::memory_order_relaxed);
+    seq_.store(s + 2, std::memory_order_release);
+  }
+
+  /// The command in force (lock-free, wait-free unless a producer is mid-write).
+  SpeedCommand current() const {
+    for (;;) {
+      const std::uint64_t s0 = seq_.load(std::memory_order_acquire);
+      if (s0 & 1u) continue;
+      SpeedCommand c;
+      c.speed_rad_s = speed_.load(std::memory_order_relaxed);
+      c.source = static_cast<SpeedSource>(source_.load(std::memory_order_relaxed));
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) == s0) {
+        c.sequence = s0 / 2;
+        return c;
+      }
+    }
+  }
+
+ private:
+  std::mutex producers_;
+  std::atomic<std::uint64_t> seq_{0};
+  std::atomic<double> speed_{0.0};
+  std::atomic<std::uint8_t> source_{0};
+};
+
+}  // namespace valvetrain_hil::runtime

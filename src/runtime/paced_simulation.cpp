@@ -1,0 +1,284 @@
+#include "valvetrain_hil/runtime/paced_simulation.h"
+
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+namespace valvetrain_hil::runtime {
+
+namespace {
+double monotonic_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double realtime_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+void sleep_until(double monotonic_deadline_s) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(std::floor(monotonic_deadline_s));
+  ts.tv_nsec = static_cast<long>((monotonic_deadline_s - static_cast<double>(ts.tv_sec)) * 1e9);
+  if (ts.tv_nsec >= 1000000000L) {
+    ts.tv_sec += 1;
+    ts.tv_nsec -= 1000000000L;
+  }
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+}  // namespace
+
+const char* to_string(RunMode m) {
+  switch (m) {
+    case RunMode::Realtime: return "realtime";
+    case RunMode::Fast: return "fast";
+    case RunMode::Paused: return "paused";
+  }
+  return "?";
+}
+
+RunMode run_mode_from_name(const std::string& n) {
+  if (n == "realtime") return RunMode::Realtime;
+  if (n == "fast") return RunMode::Fast;
+  if (n == "paused") return RunMode::Paused;
+  throw std::invalid_argument("mode '" + n + "' is not one of: realtime, fast, paused");
+}
+
+PacedSimulation::PacedSimulation(std::unique_ptr<Simulation> sim, SpeedArbiter& speed, PacedOptions o)
+    : sim_(std::move(sim)), speed_(speed), options_(o), layout_(sim_->layout()), monitor_(o.overload) {
+  if (!(o.loop_rate_hz > 0.0) || !(o.sample_rate_hz >= o.loop_rate_hz))
+    throw std::invalid_argument("loop rate must be > 0 and at most the sample rate");
+  const double ratio = o.sample_rate_hz / o.loop_rate_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9)
+    throw std::invalid_argument("sample rate " + std::to_string(o.sample_rate_hz) + " Hz is not a whole multiple of the loop rate " +
+                                std::to_string(o.loop_rate_hz) + " Hz");
+  if (!(o.max_catch_up >= 1.0)) throw std::invalid_argument("max_catch_up must be >= 1");
+  if (!(o.speed_ramp_rad_s2 > 0.0)) throw std::invalid_argument("speed ramp must be > 0 rad/s^2");
+  samples_per_tick_ = static_cast<int>(std::lround(ratio));
+  period_s_ = 1.0 / o.loop_rate_hz;
+  // The first sample sizes every slot: later samples fill them in place.
+  sim_->sample_at(0.0, scratch_.sample);
+  const auto capacity = static_cast<std::size_t>(std::max(2.0, std::ceil(o.ring_seconds * o.sample_rate_hz)));
+  ring_ = std::make_unique<SpscRing<StampedSample>>(capacity, scratch_);
+  mode_.store(o.mode);
+  local_.period_s = period_s_;
+  local_.live_speed = true;
+}
+
+PacedSimulation::~PacedSimulation() { stop(); }
+
+RealtimeSetupReport PacedSimulation::start() {
+  if (running_.exchange(true)) return setup_report_;
+  stamp_origin_s_ = realtime_s();
+  if (StampedSample* s = ring_->producer_slot()) {  // sample 0, the start
+    s->sample = scratch_.sample;
+    s->index = 0;
+    s->stamp_origin_s = stamp_origin_s_;
+    ring_->push();
+  }
+  thread_ = std::thread([this] {
+    setup_report_ = apply_realtime_setup(options_.realtime);
+    started_.store(true, std::memory_order_release);
+    run();
+  });
+  while (!started_.load(std::memory_order_acquire)) std::this_thread::yield();
+  return setup_report_;
+}
+
+void PacedSimulation::stop() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+void PacedSimulation::set_mode(RunMode m) { mode_.store(m, std::memory_order_release); }
+
+void PacedSimulation::with_parked(const std::function<void(Simulation&)>& f) {
+  if (!running_.load()) {
+    f(*sim_);
+    return;
+  }
+  park_request_.store(true, std::memory_order_release);
+  while (!parked_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+  try {
+    f(*sim_);
+  } catch (...) {
+    park_request_.store(false, std::memory_order_release);
+    throw;
+  }
+  park_request_.store(false, std::memory_order_release);
+  while (parked_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+}
+
+bool PacedSimulation::reset() {
+  bool ok = false;
+  with_parked([&](Simulation& s) { ok = s.reset(); });  // the loop clears a solver error as it resumes
+  return ok;
+}
+
+void PacedSimulation::park_if_requested() {
+  if (!park_request_.load(std::memory_order_acquire)) return;
+  parked_.store(true, std::memory_order_release);
+  while (park_request_.load(std::memory_order_acquire)) sleep_until(monotonic_s() + 1e-4);
+  // A reset may have happened: a solver error is cleared, the loop re-anchors (the time
+  // spent parked is not model time to catch up).
+  monitor_.clear_solver_error();
+  local_.last_error[0] = '\0';
+  applied_speed_seq_ = ~0ull;
+  anchor(monotonic_s());
+  parked_.store(false, std::memory_order_release);
+}
+
+void PacedSimulation::anchor(double now_s) {
+  anchor_wall_s_ = now_s;
+  anchor_index_ = next_index_ - 1;
+  // Stamps follow the wall clock again from here: model time t maps to origin + t.
+  stamp_origin_s_ = realtime_s() - static_cast<double>(anchor_index_) / options_.sample_rate_hz;
+}
+
+bool PacedSimulation::produce(std::uint64_t index) {
+  StampedSample* slot = ring_->producer_slot();
+  const bool dropped = slot == nullptr;
+  if (dropped) slot = &scratch_;
+  try {
+    sim_->sample_at(static_cast<double>(index) / options_.sample_rate_hz, slot->sample);
+  } catch (const std::exception& e) {
+    monitor_.solver_error();
+    ++local_.solver_errors;
+    std::snprintf(local_.last_error, sizeof local_.last_error, "%s", e.what());
+    return false;
+  }
+  slot->index = index;
+  slot->stamp_origin_s = stamp_origin_s_;
+  local_.model_speed_rad_s = slot->sample.cam_speed_rad_s;
+  if (dropped)
+    ++local_.ring_drops;
+  else
+    ring_->push();
+  ++local_.samples;
+  return true;
+}
+
+void PacedSimulation::tick(double deadline_s) {
+  const RunMode mode = mode_.load(std::memory_order_acquire);
+  if (mode != last_mode_) {
+    anchor(monotonic_s());
+    last_mode_ = mode;
+  }
+  const double model_t = static_cast<double>(next_index_ - 1) / options_.sample_rate_hz;
+  const SpeedCommand cmd = speed_.current();
+  if (cmd.sequence != applied_speed_seq_) {
+    applied_speed_seq_ = cmd.sequence;
+    local_.live_speed = sim_->command_speed(model_t, cmd.speed_rad_s, options_.speed_ramp_rad_s2);
+    local_.commanded_speed_rad_s = cmd.speed_rad_s;
+    local_.speed_source = cmd.source;
+  }
+  if (mode == RunMode::Paused || monitor_.reason() == DegradedReason::SolverError) {
+    monitor_.tick(false, 0.0);
+    return;
+  }
+  std::uint64_t target;
+  if (mode == RunMode::Fast) {
+    target = next_index_ - 1 + static_cast<std::uint64_t>(samples_per_tick_);
+  } else {
+    // Model time due at the end of this tick: the next deadline.
+    const double due = (deadline_s + period_s_ - anchor_wall_s_) * options_.sample_rate_hz;
+    target = anchor_index_ + static_cast<std::uint64_t>(std::floor(due + 1e-6));
+  }
+  const auto cap = static_cast<std::uint64_t>(options_.max_catch_up * samples_per_tick_);
+  const std::uint64_t last = std::min(target, next_index_ - 1 + cap);
+  while (next_index_ <= last) {
+    if (mode == RunMode::Fast) {
+      while (ring_->producer_slot() == nullptr && running_.load(std::memory_order_relaxed) &&
+             !park_request_.load(std::memory_order_relaxed))
+        sleep_until(monotonic_s() + 1e-4);  // fast mode waits for the consumer, never drops
+      if (!running_.load(std::memory_order_relaxed) || park_request_.load(std::memory_order_relaxed)) break;
+    }
+    if (!produce(next_index_)) break;
+    ++next_index_;
+  }
+  const double backlog = target > next_index_ - 1 ? static_cast<double>(target - (next_index_ - 1)) / options_.sample_rate_hz : 0.0;
+  const bool missed = mode == RunMode::Realtime && monotonic_s() > deadline_s + period_s_;
+  monitor_.tick(missed, mode == RunMode::Realtime ? backlog : 0.0);
+}
+
+void PacedSimulation::publish_status(double now_s) {
+  local_.mode = mode_.load(std::memory_order_relaxed);
+  local_.model_time_s = static_cast<double>(next_index_ - 1) / options_.sample_rate_hz;
+  local_.deadline_misses = monitor_.misses();
+  local_.consecutive_misses = monitor_.consecutive_misses();
+  local_.backlog_s = monitor_.backlog_s();
+  local_.degraded = monitor_.degraded();
+  local_.degraded_reason = monitor_.reason();
+  const double wall = now_s - start_wall_s_;
+  local_.real_time_factor = wall > 0.0 ? (local_.model_time_s - start_model_s_) / wall : 0.0;
+  if (status_mutex_.try_lock()) {
+    shared_ = local_;
+    status_mutex_.unlock();
+  }
+}
+
+void PacedSimulation::run() {
+  start_wall_s_ = monotonic_s();
+  start_model_s_ = 0.0;
+  anchor(start_wall_s_);
+  last_mode_ = mode_.load();
+  double deadline = start_wall_s_;
+  while (running_.load(std::memory_order_acquire)) {
+    park_if_requested();
+    const RunMode mode = mode_.load(std::memory_order_acquire);
+    double wake = monotonic_s();
+    if (mode != RunMode::Fast) {
+      if (wake < deadline) {
+        sleep_until(deadline);
+        wake = monotonic_s();
+      }
+      local_.wake_latency.add(std::max(0.0, wake - deadline));
+    } else {
+      deadline = wake;
+    }
+    tick(deadline);
+    const double done = monotonic_s();
+    local_.compute.add(done - wake);
+    ++local_.ticks;
+    ticks_.fetch_add(1, std::memory_order_relaxed);
+    publish_status(done);
+    deadline += period_s_;
+    // After a long stall (a debugger, a suspended VM) do not fire a burst of ticks: the
+    // backlog is in model time, not in ticks.
+    if (done > deadline + 100 * period_s_) deadline = done;
+  }
+}
+
+PacedStatus PacedSimulation::status() const {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  return shared_;
+}
+
+const char* to_string(DegradedReason r) {
+  switch (r) {
+    case DegradedReason::None: return "none";
+    case DegradedReason::Backlog: return "backlog beyond the limit";
+    case DegradedReason::ConsecutiveMisses: return "consecutive deadline misses";
+    case DegradedReason::SolverError: return "solver error (reset to recover)";
+  }
+  return "?";
+}
+
+const char* to_string(SpeedSource s) {
+  switch (s) {
+    case SpeedSource::Parameter: return "parameter";
+    case SpeedSource::Topic: return "topic";
+    case SpeedSource::Service: return "service";
+    case SpeedSource::Can: return "can";
+  }
+  return "?";
+}
+
+}  // namespace valvetrain_hil::runtime
