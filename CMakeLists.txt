@@ -10,20 +10,22 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs std_srvs rosgraph_msgs diagnostic_updater message_generation)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
 
 add_message_files(FILES
   CamState.msg CamContact.msg CamContactArray.msg ValveTrainMotion.msg
-  ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg)
+  ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg
+  SimulatorStatus.msg)
+add_service_files(FILES SetSpeed.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
-  CATKIN_DEPENDS roscpp rosbag std_msgs message_runtime
+  CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs rosgraph_msgs diagnostic_updater message_runtime
   DEPENDS EIGEN3 YAML_CPP)
 
 # --- physics: Eigen only ---------------------------------------------------------------
@@ -93,12 +95,16 @@ target_include_directories(vt_output PUBLIC include)
 target_link_libraries(vt_output PUBLIC vt_model)
 
 # --- ROS glue: messages, bags ------------------------------------------------------------
-add_library(vt_ros src/ros/message_conversion.cpp src/ros/bag_sink.cpp)
+add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp)
 target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(vt_ros PUBLIC vt_output ${catkin_LIBRARIES})
 add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- executables ---------------------------------------------------------------------------
+add_executable(simulator_node src/nodes/simulator_node.cpp)
+target_link_libraries(simulator_node PRIVATE vt_config vt_runtime vt_ros ${catkin_LIBRARIES})
+add_dependencies(simulator_node ${PROJECT_NAME}_generate_messages_cpp)
+
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp

@@ -18,6 +18,8 @@
   <depend>roscpp</depend>
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>

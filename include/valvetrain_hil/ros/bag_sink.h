@@ -4,7 +4,7 @@
 // metadata once at the start. Written as "<path>.partial" and renamed when closed.
 #pragma once
 
-#include "valvetrain_hil/AccelerometerBatch.h"
+#include "valvetrain_hil/ros/message_stream.h"
 #include "valvetrain_hil/output/atomic_file.h"
 #include "valvetrain_hil/output/sample_sink.h"
 
@@ -27,20 +27,16 @@ class BagSink : public output::SampleSink {
   void finish() override;
 
  private:
-  std::string topic(const std::string& relative) const;
-  void flush_batches();
-
+  class Writer;
   output::AtomicFile file_;
   std::string ns_;
   int decimation_;
   rosbag::Bag bag_;
   bool open_ = false;
-  model::OutputLayout layout_;
   double origin_ = 0.0;
-  double sample_rate_ = 0.0;
   unsigned long long index_ = 0;
-  std::vector<AccelerometerBatch> batches_;
-  std::vector<std::string> accel_topics_;
+  std::unique_ptr<Writer> writer_;
+  std::unique_ptr<MessageStream> stream_;
 };
 
 }  // namespace valvetrain_hil::ros_glue

@@ -1,0 +1,17 @@
+# The simulator node's state, 10 Hz (and on every change of mode or degraded flag).
+std_msgs/Header header
+string mode                    # realtime, fast, paused
+bool degraded                  # the bench should not trust the outputs (README, "Running on a bench")
+string degraded_reason         # none, backlog beyond the limit, consecutive deadline misses, solver error
+uint64 deadline_misses         # ticks whose compute ran past the next deadline, since start
+uint32 consecutive_misses
+float64 backlog_s              # model time behind the wall clock
+uint64 solver_errors
+string last_error
+string speed_source            # parameter, topic, service, can: the most recent command
+float64 commanded_speed_rad_s  # camshaft input speed in force (before the ramp)
+float64 model_speed_rad_s      # the model's camshaft input speed now
+bool live_speed                # false: this model ignores speed commands (reference model)
+uint64 ring_drops              # samples the publisher thread could not take in time
+float64 model_time_s
+float64 real_time_factor       # model time over wall time since start

@@ -1,0 +1,305 @@
+// simulator_node: the real-time model paced to the wall clock (runtime::PacedSimulation), its
+// samples published on the simulator's topics (ros_glue::MessageStream) by a publisher thread,
+// live speed from a topic or a service, status and /diagnostics. Settings are private
+// parameters; the engine is the YAML file named by ~config_file, read by the CLI's loader.
+#include "valvetrain_hil/SetSpeed.h"
+#include "valvetrain_hil/SimulatorStatus.h"
+#include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/model/names.h"
+#include "valvetrain_hil/output/provenance.h"
+#include "valvetrain_hil/ros/message_conversion.h"
+#include "valvetrain_hil/ros/message_stream.h"
+#include "valvetrain_hil/ros/topics.h"
+#include "valvetrain_hil/runtime/paced_simulation.h"
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Float64.h>
+#include <std_srvs/SetBool.h>
+#include <std_srvs/Trigger.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+using namespace valvetrain_hil;
+
+namespace {
+
+/// Publishers of the stream's messages, in the node's namespace.
+class TopicEmitter : public ros_glue::MessageEmitter {
+ public:
+  TopicEmitter(ros::NodeHandle& nh, const model::OutputLayout& layout, int queue, bool publish_clock) {
+    namespace t = ros_glue::topics;
+    cam_ = nh.advertise<CamState>(t::kCamState, static_cast<uint32_t>(queue));
+    contacts_ = nh.advertise<CamContactArray>(t::kContacts, static_cast<uint32_t>(queue));
+    train_ = nh.advertise<ValveTrainMotionArray>(t::kValveTrain, static_cast<uint32_t>(queue));
+    shaft_ = nh.advertise<CamshaftState>(t::kCamshaftState, static_cast<uint32_t>(queue));
+    for (const auto& n : layout.element_names)
+      accel_.push_back(nh.advertise<AccelerometerBatch>(t::valve_acceleration(model::to_graph_name(n)),
+                                                        static_cast<uint32_t>(queue)));
+    if (publish_clock) clock_ = ros::NodeHandle().advertise<rosgraph_msgs::Clock>("/clock", 10);
+  }
+  void cam_state(const CamState& m) override {
+    cam_.publish(m);
+    if (clock_) {
+      rosgraph_msgs::Clock c;
+      c.clock = m.header.stamp;
+      clock_.publish(c);
+    }
+  }
+  void contacts(const CamContactArray& m) override { contacts_.publish(m); }
+  void valve_train(const ValveTrainMotionArray& m) override { train_.publish(m); }
+  void camshaft_state(const CamshaftState& m) override { shaft_.publish(m); }
+  void accelerometer(std::size_t k, const AccelerometerBatch& m) override { accel_[k].publish(m); }
+
+ private:
+  ros::Publisher cam_, contacts_, train_, shaft_, clock_;
+  std::vector<ros::Publisher> accel_;
+};
+
+std::vector<std::string> split_names(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+class SimulatorNode {
+ public:
+  SimulatorNode() : nh_(), pnh_("~") {}
+
+  /// @throws std::runtime_error with a message naming the parameter or file
+  void start() {
+    std::string config_file;
+    if (!pnh_.getParam("config_file", config_file))
+      throw std::runtime_error("parameter ~config_file is required (the engine YAML, e.g. config/engine_4cyl_diesel.yaml)");
+    const auto loaded = config::load_engine_file(config_file);  // throws ConfigError with file:line
+    runtime::PacedOptions o;
+    o.mode = runtime::run_mode_from_name(pnh_.param<std::string>("mode", "realtime"));
+    o.loop_rate_hz = pnh_.param("loop_rate", 1000.0);
+    o.sample_rate_hz = pnh_.param("sample_rate", 20000.0);
+    o.speed_ramp_rad_s2 = pnh_.param("speed_ramp_rad_s2", 50.0);
+    o.max_catch_up = pnh_.param("max_catch_up", 2.0);
+    o.overload.max_backlog_s = pnh_.param("max_backlog_s", 0.010);
+    o.overload.max_consecutive_misses = pnh_.param("max_consecutive_misses", 10);
+    o.realtime.fifo_priority = pnh_.param("realtime/fifo_priority", 0);
+    o.realtime.cpu = pnh_.param("realtime/cpu", -1);
+    o.realtime.lock_memory = pnh_.param("realtime/lock_memory", false);
+    const bool enforce = pnh_.param("realtime/enforce", false);
+    const double state_rate = pnh_.param("state_rate", 1000.0);
+    const double decimation = o.sample_rate_hz / state_rate;
+    if (!(state_rate > 0) || std::abs(decimation - std::round(decimation)) > 1e-9)
+      throw std::runtime_error("~state_rate " + std::to_string(state_rate) + " Hz must divide ~sample_rate " +
+                               std::to_string(o.sample_rate_hz) + " Hz");
+    const double start_speed = pnh_.param("cam_speed_rad_s", 700.0 * M_PI / 30.0);
+    const std::string model_name = pnh_.param<std::string>("model", "realtime");
+    const runtime::ModelKind kind = runtime::model_from_name(model_name);
+    if (kind == runtime::ModelKind::Reference && o.mode == runtime::RunMode::Realtime)
+      ROS_WARN("model 'reference' runs at about 1/100 of real time here: it cannot keep up in realtime mode "
+               "(use mode fast, or model realtime)");
+    std::vector<std::string> active = split_names(pnh_.param<std::string>("active", ""));
+    if (active.empty()) active = loaded.engine.active_elements;
+    model::RealtimeModelOptions rt;
+    rt.cutoff_hz = pnh_.param("realtime_model/cutoff_hz", rt.cutoff_hz);
+    auto sim = runtime::make_simulation(kind, loaded.engine, active, model::SpeedProfile::constant(start_speed),
+                                        solver::Settings(), rt);
+    speed_ = std::make_unique<runtime::SpeedArbiter>(start_speed);
+    const std::string integrator = sim->integrator_name();
+    loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
+    const auto& layout = loop_->layout();
+
+    // Publisher queues hold a second of messages.
+    const int queue = static_cast<int>(std::ceil(std::max(state_rate, 10.0)));
+    emitter_ = std::make_unique<TopicEmitter>(nh_, layout, queue, o.mode == runtime::RunMode::Fast);
+    stream_ = std::make_unique<ros_glue::MessageStream>(layout, o.sample_rate_hz, static_cast<int>(std::round(decimation)));
+    status_pub_ = nh_.advertise<SimulatorStatus>("status", 10);
+    metadata_pub_ = nh_.advertise<SimulationMetadata>(ros_glue::topics::kMetadata, 1, true);
+    speed_sub_ = nh_.subscribe("speed_command", 10, &SimulatorNode::on_speed, this);
+    services_.push_back(nh_.advertiseService("set_speed", &SimulatorNode::on_set_speed, this));
+    services_.push_back(nh_.advertiseService("reset", &SimulatorNode::on_reset, this));
+    services_.push_back(nh_.advertiseService("pause", &SimulatorNode::on_pause, this));
+
+    prov_.package_version = output::package_version();
+    prov_.git_revision = output::git_revision();
+    prov_.config_file = config_file;
+    prov_.config_sha256 = loaded.content_sha256;
+    prov_.engine_name = loaded.engine.name;
+    prov_.model = layout.model_name;
+    prov_.model_description = layout.model_description;
+    prov_.sample_rate_hz = o.sample_rate_hz;
+    prov_.integrator = integrator;
+    prov_.element_names = layout.element_names;
+    prov_.fields_not_modelled = layout.fields_not_modelled;
+
+    const auto report = loop_->start();
+    for (const auto& a : report.applied) ROS_INFO("real-time set-up: %s", a.c_str());
+    for (const auto& r : report.refused) ROS_WARN("real-time set-up refused: %s", r.c_str());
+    if (!report.preempt_rt) ROS_INFO("kernel %s is not PREEMPT_RT: expect wake-up latencies of 0.1-10 ms", report.kernel.c_str());
+    if (enforce && !report.refused.empty()) throw std::runtime_error("~realtime/enforce is set and the real-time set-up was refused");
+    ROS_INFO("simulator: %s, %zu elements, %s mode, loop %.0f Hz, samples %.0f Hz, start speed %.2f rad/s",
+             layout.model_description.c_str(), layout.element_names.size(), runtime::to_string(o.mode),
+             o.loop_rate_hz, o.sample_rate_hz, start_speed);
+
+    diagnostics_.setHardwareID("valvetrain_hil simulator (" + layout.model_name + " model)");
+    diagnostics_.add("paced loop", this, &SimulatorNode::diagnose);
+    status_timer_ = nh_.createTimer(ros::Duration(0.1), &SimulatorNode::on_status_timer, this);
+    publisher_ = std::thread([this] { publish_loop(); });
+  }
+
+  void stop() {
+    publishing_ = false;
+    if (publisher_.joinable()) publisher_.join();
+    if (loop_) loop_->stop();
+  }
+
+ private:
+  void publish_loop() {
+    auto& ring = loop_->ring();
+    double last_origin = -1.0;
+    while (publishing_ && ros::ok()) {
+      const runtime::StampedSample* s = ring.consumer_slot();
+      if (!s) {
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+        continue;
+      }
+      if (s->stamp_origin_s != last_origin) {  // start, or the time map moved (pause, reset)
+        last_origin = s->stamp_origin_s;
+        prov_.model_time_origin_s = last_origin;
+        const ros::Time t0 = ros_glue::stamp_of(last_origin, 0.0);
+        metadata_pub_.publish(ros_glue::make_metadata(prov_, t0));
+      }
+      stream_->push(s->sample, s->index, s->stamp_origin_s, *emitter_);
+      ring.pop();
+    }
+  }
+
+  void on_speed(const std_msgs::Float64::ConstPtr& m) {
+    if (!std::isfinite(m->data)) {
+      ROS_WARN_THROTTLE(5, "speed_command %f ignored: not a finite speed", m->data);
+      return;
+    }
+    speed_->command(runtime::SpeedSource::Topic, m->data);
+  }
+  bool on_set_speed(SetSpeed::Request& q, SetSpeed::Response& r) {
+    if (!std::isfinite(q.speed_rad_s)) {
+      r.success = false;
+      r.message = "speed_rad_s must be finite";
+      return true;
+    }
+    speed_->command(runtime::SpeedSource::Service, q.speed_rad_s);
+    r.success = loop_->status().live_speed;
+    r.message = r.success ? "ramping to " + std::to_string(q.speed_rad_s) + " rad/s"
+                          : "this model cannot take a live speed (reference model)";
+    return true;
+  }
+  bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
+    r.success = loop_->reset();
+    r.message = r.success ? "model reset to its quasi-static start at the present model time" : "this model cannot reset";
+    return true;
+  }
+  bool on_pause(std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {
+    if (q.data) {
+      resume_mode_ = loop_->status().mode == runtime::RunMode::Paused ? resume_mode_ : loop_->status().mode;
+      loop_->set_mode(runtime::RunMode::Paused);
+    } else {
+      loop_->set_mode(resume_mode_);
+    }
+    r.success = true;
+    r.message = q.data ? "paused" : std::string("resumed (") + runtime::to_string(resume_mode_) + ")";
+    return true;
+  }
+
+  void on_status_timer(const ros::TimerEvent&) {
+    const runtime::PacedStatus st = loop_->status();
+    SimulatorStatus m;
+    m.header.stamp = ros::Time::now();
+    m.mode = runtime::to_string(st.mode);
+    m.degraded = st.degraded;
+    m.degraded_reason = runtime::to_string(st.degraded_reason);
+    m.deadline_misses = st.deadline_misses;
+    m.consecutive_misses = static_cast<uint32_t>(st.consecutive_misses);
+    m.backlog_s = st.backlog_s;
+    m.solver_errors = st.solver_errors;
+    m.last_error = st.last_error;
+    m.speed_source = runtime::to_string(st.speed_source);
+    m.commanded_speed_rad_s = st.commanded_speed_rad_s;
+    m.model_speed_rad_s = st.model_speed_rad_s;
+    m.live_speed = st.live_speed;
+    m.ring_drops = st.ring_drops;
+    m.model_time_s = st.model_time_s;
+    m.real_time_factor = st.real_time_factor;
+    status_pub_.publish(m);
+    if (st.degraded && !was_degraded_) ROS_WARN("degraded: %s", m.degraded_reason.c_str());
+    if (!st.degraded && was_degraded_) ROS_INFO("no longer degraded");
+    was_degraded_ = st.degraded;
+    diagnostics_.update();
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& d) {
+    const runtime::PacedStatus st = loop_->status();
+    if (st.degraded)
+      d.summary(diagnostic_msgs::DiagnosticStatus::WARN, std::string("degraded: ") + runtime::to_string(st.degraded_reason));
+    else
+      d.summary(diagnostic_msgs::DiagnosticStatus::OK, "keeping up");
+    const double now = ros::WallTime::now().toSec();
+    if (last_diag_wall_ > 0) d.add("achieved loop rate [Hz]", (st.ticks - last_diag_ticks_) / (now - last_diag_wall_));
+    last_diag_wall_ = now;
+    last_diag_ticks_ = st.ticks;
+    d.add("mode", runtime::to_string(st.mode));
+    d.add("deadline misses", st.deadline_misses);
+    d.add("backlog [ms]", 1e3 * st.backlog_s);
+    d.add("wake-up latency p50 [us]", 1e6 * st.wake_latency.quantile(0.5));
+    d.add("wake-up latency p99 [us]", 1e6 * st.wake_latency.quantile(0.99));
+    d.add("wake-up latency max [us]", 1e6 * st.wake_latency.max());
+    d.add("compute per tick p50 [us]", 1e6 * st.compute.quantile(0.5));
+    d.add("compute per tick p99 [us]", 1e6 * st.compute.quantile(0.99));
+    d.add("compute per tick max [us]", 1e6 * st.compute.max());
+    d.add("compute p99 / period", st.compute.quantile(0.99) / st.period_s);
+    d.add("real-time factor", st.real_time_factor);
+    d.add("ring drops", st.ring_drops);
+    d.add("solver errors", st.solver_errors);
+    d.add("speed source", runtime::to_string(st.speed_source));
+    d.add("model time [s]", st.model_time_s);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<runtime::SpeedArbiter> speed_;
+  std::unique_ptr<runtime::PacedSimulation> loop_;
+  std::unique_ptr<TopicEmitter> emitter_;
+  std::unique_ptr<ros_glue::MessageStream> stream_;
+  output::Provenance prov_;
+  ros::Publisher status_pub_, metadata_pub_;
+  ros::Subscriber speed_sub_;
+  std::vector<ros::ServiceServer> services_;
+  ros::Timer status_timer_;
+  diagnostic_updater::Updater diagnostics_;
+  std::thread publisher_;
+  std::atomic<bool> publishing_{true};
+  runtime::RunMode resume_mode_ = runtime::RunMode::Realtime;
+  bool was_degraded_ = false;
+  double last_diag_wall_ = 0.0;
+  std::uint64_t last_diag_ticks_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "simulator");
+  SimulatorNode node;
+  try {
+    node.start();
+  } catch (const std::exception& e) {
+    ROS_FATAL("simulator_node: %s", e.what());
+    node.stop();
+    return 2;
+  }
+  ros::spin();
+  node.stop();
+  return 0;
+}
