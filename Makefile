@@ -29,7 +29,8 @@ demo: build
 
 # Every result file that must appear: one per gtest source, the Python suite, the layer rule.
 EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)) \
-  pytest-python.xml layers-header_rules.xml
+  pytest-python.xml layers-header_rules.xml \
+  rostest-test_rostest_simulator_node.xml rosunit-simulator_node_topics.xml
 
 test: build
 	@rm -rf $(BUILD)/test_results

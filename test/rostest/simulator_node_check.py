@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Checks the running simulator node (test/rostest/simulator_node.test): topic types and rates,
+contiguous accelerometer samples, stamps that line up across topics, numbers equal to
+`valvetrain simulate` with the same model and speed, and a ramp-limited speed command."""
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import rospy
+import rostest
+from valvetrain_hil.msg import (AccelerometerBatch, CamContactArray, CamState, SimulationMetadata,
+                                SimulatorStatus)
+from valvetrain_hil.srv import SetSpeed
+
+NS = "/valvetrain/"
+SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+class Collector:
+    def __init__(self, topic, cls):
+        self.msgs = []
+        self.sub = rospy.Subscriber(NS + topic, cls, self.msgs.append, queue_size=100000)
+
+
+class SimulatorNodeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("simulator_node_check")
+        cls.cam = Collector("cam_state", CamState)
+        cls.contacts = Collector("contacts", CamContactArray)
+        cls.accel = Collector("valve_acceleration/in_2", AccelerometerBatch)
+        cls.meta = Collector("metadata", SimulationMetadata)
+        cls.status = Collector("status", SimulatorStatus)
+        deadline = time.time() + 30
+        while not cls.meta.msgs and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(3.0)
+        cls.window = (cls.cam.msgs[:], cls.contacts.msgs[:], cls.accel.msgs[:])
+
+    def test_topics_and_rates(self):
+        cam, contacts, accel = self.window
+        self.assertTrue(self.meta.msgs, "no metadata (latched) received")
+        span = (cam[-1].header.stamp - cam[0].header.stamp).to_sec()
+        self.assertGreater(span, 1.0)
+        self.assertAlmostEqual((len(cam) - 1) / span, 200.0, delta=5.0)  # state_rate
+        self.assertEqual(accel[0].sample_rate, 20000.0)
+        self.assertEqual(accel[0].channel, "in_2")
+        self.assertTrue(all(len(b.samples) == 100 for b in accel[1:-1]))  # 20 kHz / 200 Hz
+
+    def test_samples_are_contiguous_and_stamps_line_up(self):
+        cam, contacts, accel = self.window
+        for a, b in zip(accel, accel[1:]):
+            self.assertEqual(b.first_sample_index, a.first_sample_index + len(a.samples))
+        cam_stamps = {m.header.stamp for m in cam}
+        common = [m for m in contacts if m.header.stamp in cam_stamps]
+        self.assertGreater(len(common), 0.95 * len(contacts))
+        batch_stamps = {b.header.stamp for b in accel}
+        self.assertGreater(len(batch_stamps & cam_stamps), 0.95 * len(accel))
+
+    def test_numbers_match_valvetrain_simulate(self):
+        # The same model, engine and speed offline: at the same model time the same force.
+        _, contacts, _ = self.window
+        origin = self.meta.msgs[-1].model_time_origin
+        first = [m for m in contacts if m.model_time < 0.45][:40]
+        self.assertTrue(first, "no contacts message in the first 0.45 s of model time")
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "run.csv")
+            subprocess.run([os.path.join(SOURCE, "build/devel/bin/valvetrain"), "simulate",
+                            os.path.join(SOURCE, "config/engine_4cyl_diesel.yaml"), "--model", "realtime",
+                            "--cam-rpm", "700", "--active", "In.2", "--duration", "0.5", "--out", out,
+                            "--quiet"], check=True, timeout=120)
+            rows = [r for r in csv.reader(l for l in open(out) if not l.startswith("#"))]
+        head, rows = rows[0], rows[1:]
+        col = head.index("In.2.normal_force_N")
+        by_index = {round(float(r[0]) * 20000): float(r[col]) for r in rows}
+        for m in first:
+            self.assertAlmostEqual((m.header.stamp.to_sec() - origin), m.model_time, delta=1e-6)
+            expected = by_index[round(m.model_time * 20000)]
+            # Measured: equal to 2e-6 relative (the node applies its start speed as a live
+            # command, which rebuilds the speed profile; the bounces amplify the last bits).
+            self.assertAlmostEqual(m.contacts[0].normal_force, expected, delta=1e-4 * max(10.0, abs(expected)))
+
+    def test_speed_command_is_ramped(self):
+        set_speed = rospy.ServiceProxy(NS + "set_speed", SetSpeed)
+        set_speed.wait_for_service(10)
+        w0 = 73.30382858376184
+        self.assertTrue(set_speed(w0 + 50.0).success)
+        n0 = len(self.cam.msgs)
+        time.sleep(1.2)  # 50 rad/s at 100 rad/s^2: 0.5 s
+        ramp = [m for m in self.cam.msgs[n0:]]
+        speeds = [m.speed for m in ramp]
+        self.assertAlmostEqual(speeds[-1], w0 + 50.0, delta=1e-6)
+        steps = [abs(b - a) for a, b in zip(speeds, speeds[1:])]
+        self.assertLessEqual(max(steps), 100.0 / 200.0 * 1.01)  # no step: at most ramp / state rate
+        self.assertEqual(self.status.msgs[-1].speed_source, "service")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("valvetrain_hil", "simulator_node_topics", SimulatorNodeTest, sys.argv)
