@@ -156,20 +156,10 @@ int run_simulate(const std::vector<std::string>& argv) {
   }
   const model::OutputLayout& layout = sim->layout();
 
-  output::Provenance prov;
-  prov.package_version = output::package_version();
-  prov.git_revision = output::git_revision();
-  prov.config_file = path;
-  prov.config_sha256 = loaded.content_sha256;
-  prov.engine_name = loaded.engine.name;
-  prov.model = layout.model_name;
-  prov.model_description = layout.model_description;
-  prov.sample_rate_hz = sample_rate;
-  prov.integrator = sim->integrator_name();
+  output::Provenance prov = output::make_provenance(layout, path, loaded.content_sha256, loaded.engine.name,
+                                                    sample_rate, sim->integrator_name());
   prov.relative_tolerance = sim->relative_tolerance();
   prov.model_time_origin_s = args.number("--stamp-origin", 0.0).value_or(std::floor(now_s()));
-  prov.element_names = layout.element_names;
-  prov.fields_not_modelled = layout.fields_not_modelled;
 
   std::vector<std::unique_ptr<output::SampleSink>> sinks;
   const std::string ns = args.value("--namespace").value_or("/valvetrain");

@@ -125,17 +125,8 @@ class SimulatorNode {
     services_.push_back(nh_.advertiseService("reset", &SimulatorNode::on_reset, this));
     services_.push_back(nh_.advertiseService("pause", &SimulatorNode::on_pause, this));
 
-    prov_.package_version = output::package_version();
-    prov_.git_revision = output::git_revision();
-    prov_.config_file = config_file;
-    prov_.config_sha256 = loaded.content_sha256;
-    prov_.engine_name = loaded.engine.name;
-    prov_.model = layout.model_name;
-    prov_.model_description = layout.model_description;
-    prov_.sample_rate_hz = o.sample_rate_hz;
-    prov_.integrator = integrator;
-    prov_.element_names = layout.element_names;
-    prov_.fields_not_modelled = layout.fields_not_modelled;
+    prov_ = output::make_provenance(layout, config_file, loaded.content_sha256, loaded.engine.name,
+                                    o.sample_rate_hz, integrator);
 
     const auto report = loop_->start();
     for (const auto& a : report.applied) ROS_INFO("real-time set-up: %s", a.c_str());

@@ -1,6 +1,8 @@
 // Where a run's data came from: carried by every output (bag, CSV, report).
 #pragma once
 
+#include "valvetrain_hil/model/simulation_output.h"
+
 #include <string>
 #include <vector>
 
@@ -26,5 +28,25 @@ struct Provenance {
 /// Project version and git revision compiled into this build.
 const char* package_version();
 const char* git_revision();
+
+/// A run's provenance from its model's layout and its configuration (the stamp origin and the
+/// tolerances are the caller's to set).
+inline Provenance make_provenance(const model::OutputLayout& layout, const std::string& config_file,
+                                  const std::string& config_sha256, const std::string& engine_name,
+                                  double sample_rate_hz, const std::string& integrator) {
+  Provenance p;
+  p.package_version = package_version();
+  p.git_revision = git_revision();
+  p.config_file = config_file;
+  p.config_sha256 = config_sha256;
+  p.engine_name = engine_name;
+  p.model = layout.model_name;
+  p.model_description = layout.model_description;
+  p.sample_rate_hz = sample_rate_hz;
+  p.integrator = integrator;
+  p.element_names = layout.element_names;
+  p.fields_not_modelled = layout.fields_not_modelled;
+  return p;
+}
 
 }  // namespace valvetrain_hil::output
