@@ -35,6 +35,9 @@ EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)
 test: build
 	@rm -rf $(BUILD)/test_results
 	@cmake --build $(BUILD) --target tests -j$(JOBS) -- --no-print-directory
+	@# catkin caches the test environment at configure time, before the first build made the
+	@# devel space's Python messages: configure again so rostest's Python nodes can import them.
+	@cmake $(BUILD) > /dev/null
 	@echo "running tests (log: $(BUILD)/run_tests.log)"
 	@$(SETUP) && cmake --build $(BUILD) --target run_tests \
 	  -- --no-print-directory -k > $(BUILD)/run_tests.log 2>&1 || true
