@@ -19,7 +19,7 @@ add_message_files(FILES
   CamState.msg CamContact.msg CamContactArray.msg ValveTrainMotion.msg
   ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg
   SimulatorStatus.msg)
-add_service_files(FILES SetSpeed.srv)
+add_service_files(FILES SetSpeed.srv Reload.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(

@@ -12,6 +12,8 @@ string speed_source            # parameter, topic, service, can: the most recent
 float64 commanded_speed_rad_s  # camshaft input speed in force (before the ramp)
 float64 model_speed_rad_s      # the model's camshaft input speed now
 bool live_speed                # false: this model ignores speed commands (reference model)
+float64 oil_temperature_K      # live oil temperature in force (0: the configured one)
+string config_file             # the engine file the model was built from (changes on reload)
 uint64 ring_drops              # samples the publisher thread could not take in time
 float64 model_time_s
 float64 real_time_factor       # model time over wall time since start

@@ -182,7 +182,7 @@ TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
   o.speed_ramp_rad_s2 = 200.0;
   const double w0 = 700 * M_PI / 30, w1 = w0 + 20.0;
   SpeedArbiter speed(w0);
-  PacedSimulation loop(realtime_model({"In.2"}, w0), speed, o);
+  PacedSimulation loop(realtime_model(engine().active_elements, w0), speed, o);  // the default: 8 elements
   loop.start();
   std::uint64_t expected = 0;
   bool contiguous = true;
@@ -193,7 +193,7 @@ TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
   g_window = true;
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t read = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(1000)) {
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(10000)) {
     read += drain(loop.ring(), expected, contiguous);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -201,13 +201,14 @@ TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
   const auto st = loop.status();
   loop.stop();
   EXPECT_TRUE(contiguous);
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations on the loop's thread in 1 s of realtime running";
-  // Pacing: 1 s of wall time is 1 s of model time, within the backlog the policy allows.
-  EXPECT_NEAR(static_cast<double>(read) / 20000.0, 1.0, 0.05);
+  EXPECT_EQ(g_allocations.load(), 0) << "allocations on the loop's thread in 10 s of realtime running";
+  // Pacing: 10 s of wall time is 10 s of model time, within the backlog the policy allows.
+  EXPECT_NEAR(static_cast<double>(read) / 20000.0, 10.0, 0.05);
+  EXPECT_EQ(st.ring_drops, 0u);
   EXPECT_EQ(st.speed_source, SpeedSource::Topic);
   // 20 rad/s at 200 rad/s^2: reached after 0.1 s.
   EXPECT_NEAR(st.model_speed_rad_s, w1, 1e-9);
-  std::printf("1 s realtime, In.2: %llu ticks, %llu misses, wake latency p50 %.1f us p99 %.1f us max %.1f us, "
+  std::printf("10 s realtime, 8 elements: %llu ticks, %llu misses, wake latency p50 %.1f us p99 %.1f us max %.1f us, "
               "compute p99 %.1f us\n", static_cast<unsigned long long>(st.ticks),
               static_cast<unsigned long long>(st.deadline_misses), 1e6 * st.wake_latency.quantile(0.5),
               1e6 * st.wake_latency.quantile(0.99), 1e6 * st.wake_latency.max(), 1e6 * st.compute.quantile(0.99));
@@ -235,4 +236,74 @@ TEST(PacedSimulation, ResetAndPauseKeepTheLoopRunning) {
   loop.stop();
   EXPECT_TRUE(contiguous);  // model time is continuous through reset and pause
   EXPECT_EQ(loop.status().solver_errors, 0u);
+}
+
+TEST(PacedSimulation, AReloadTakesOverWhereTheRunningModelStandsAndABadOneIsRefused) {
+  PacedOptions o;
+  o.mode = RunMode::Fast;
+  const double w = 700 * M_PI / 30;
+  SpeedArbiter speed(w);
+  PacedSimulation loop(realtime_model({"In.2"}, w), speed, o);
+  loop.start();
+  std::uint64_t expected = 0;
+  bool contiguous = true;
+  while (expected < 3000) drain(loop.ring(), expected, contiguous);
+  // Other elements: refused, the loop runs on.
+  EXPECT_NE(loop.replace(realtime_model({"In.2", "Ex.2"}, w)).find("other elements"), std::string::npos);
+  // The same layout, a stiffer valve spring: taken over at the present time, angle and speed.
+  auto e = engine();
+  e.valve_trains[2].spring.rate_N_m *= 1.2;
+  auto next = make_simulation(ModelKind::Realtime, e, {"In.2"}, model::SpeedProfile::constant(0.0), solver::Settings());
+  EXPECT_EQ(loop.replace(std::move(next)), "");
+  double angle_before = 0, angle_after = 0, t_before = 0, t_after = 0;
+  const std::uint64_t resume = expected;
+  while (expected < resume + 3000) {
+    while (const StampedSample* s = loop.ring().consumer_slot()) {
+      if (s->index != expected) contiguous = false;
+      if (s->index == resume) {
+        angle_before = s->sample.cam_angle_rad;
+        t_before = s->sample.time_s;
+      }
+      if (s->index == resume + 2000) {
+        angle_after = s->sample.cam_angle_rad;
+        t_after = s->sample.time_s;
+      }
+      expected = s->index + 1;
+      loop.ring().pop();
+    }
+  }
+  loop.stop();
+  EXPECT_TRUE(contiguous);
+  // The cam turns on at the same speed through the hand-over (angles mod 2 pi).
+  const double turned = std::remainder(angle_after - angle_before - w * (t_after - t_before), 2 * M_PI);
+  EXPECT_NEAR(turned, 0.0, 1e-6);
+  EXPECT_EQ(loop.status().solver_errors, 0u);
+}
+
+TEST(PacedSimulation, TheReferenceModelsAllocationsAreCountedAndReported) {
+  // What SUNDIALS and KLU allocate inside the reference model's steps on the loop's thread: a
+  // figure to report, not a promise (the reference model is for fast mode and studies).
+  PacedOptions o;
+  o.mode = RunMode::Fast;
+  o.loop_rate_hz = 1000;
+  const double w = 700 * M_PI / 30;
+  SpeedArbiter speed(w);
+  PacedSimulation loop(make_simulation(ModelKind::Reference, engine(), {"In.2"}, model::SpeedProfile::constant(w),
+                                       solver::Settings()),
+                       speed, o);
+  loop.start();
+  std::uint64_t expected = 0;
+  bool contiguous = true;
+  while (expected < 200) drain(loop.ring(), expected, contiguous);
+  const std::uint64_t ticks0 = loop.ticks();
+  g_allocations = 0;
+  g_window = true;
+  while (expected < 1200) drain(loop.ring(), expected, contiguous);
+  g_window = false;
+  const std::uint64_t ticks = loop.ticks() - ticks0;
+  loop.stop();
+  EXPECT_TRUE(contiguous);
+  std::printf("reference model (CVODE BDF + KLU), In.2: %ld allocations in %llu ticks (%.1f per tick)\n",
+              g_allocations.load(), static_cast<unsigned long long>(ticks),
+              ticks ? static_cast<double>(g_allocations.load()) / static_cast<double>(ticks) : 0.0);
 }

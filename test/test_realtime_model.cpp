@@ -7,6 +7,7 @@
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/camshaft_fe.h"
 #include "valvetrain_hil/model/engine_structure.h"
+#include "valvetrain_hil/model/lubricant.h"
 #include "valvetrain_hil/runtime/simulation.h"
 
 #include <gtest/gtest.h>
@@ -171,4 +172,35 @@ TEST(RealtimeModel, AStepBeyondHalfTheHighestRetainedPeriodIsRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("stability limit"), std::string::npos) << e.what();
   }
+}
+
+TEST(RealtimeModel, OilTemperatureMovesTheFilmAsTheViscosityLawSays) {
+  // Dowson-Higginson: h ~ (eta u)^0.70 at a given load; the load barely depends on the film,
+  // so the film at the cam nose (the largest load, steady entrainment) scales as
+  // (eta2 / eta1)^0.70. Stated tolerance 3 % (the load and the squeeze history move a little).
+  const auto e = engine();
+  const double w = 700 * M_PI / 30, period = 2 * M_PI / w;
+  auto film_at_peak_load = [&](double temperature_K) {
+    RealtimeModel m(e, {"In.2"}, SpeedProfile::constant(w));
+    m.set_oil_temperature(temperature_K);
+    m.reset(0.0);
+    Sample s, at_peak;
+    double peak = 0.0;
+    for (int k = 1; k <= static_cast<int>(2 * period * 20000); ++k) {
+      EXPECT_TRUE(m.advance_to(k / 20000.0));
+      m.output(s);
+      if (k > period * 20000 && s.elements[0].normal_force_N > peak) {
+        peak = s.elements[0].normal_force_N;
+        at_peak = s;
+      }
+    }
+    return at_peak.elements[0].film_thickness_m;
+  };
+  const double t1 = e.lubricant.temperature_K, t2 = t1 + 30.0;
+  const double ratio = film_at_peak_load(t2) / film_at_peak_load(t1);
+  const double expected = std::pow(viscosity_at(e.lubricant, t2) / viscosity_at(e.lubricant, t1), 0.70);
+  std::printf("oil %.0f K -> %.0f K: film at peak load x %.3f, viscosity law (eta2/eta1)^0.7 x %.3f\n", t1, t2,
+              ratio, expected);
+  EXPECT_LT(expected, 0.9);  // the change is large enough to see
+  EXPECT_NEAR(ratio / expected, 1.0, 0.03);
 }

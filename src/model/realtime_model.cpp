@@ -109,6 +109,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   if (!(options_.steps_per_period > 2.0))
     throw std::invalid_argument("realtime steps per period must be > 2 (the highest retained mode sampled above its Nyquist rate)");
   speed_.reserve_for_commands();
+  lubricant_ = e.lubricant;
+  oil_temperature_K_ = e.lubricant.temperature_K;
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
   stiffness_in_kicks_ = options_.scheme == RealtimeScheme::Verlet;
   const CamshaftFe fe(e.camshaft, e.cams, MassMatrix::Lumped);
@@ -282,6 +284,18 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
 }
 
 RealtimeModel::~RealtimeModel() = default;
+
+void RealtimeModel::set_oil_temperature(double temperature_K) {
+  oil_temperature_K_ = temperature_K;
+  const double eta = viscosity_at(lubricant_, temperature_K);
+  for (auto& el : elements_) el.contact.viscosity_Pa_s = eta;
+}
+
+void RealtimeModel::restart(double t, const DriveState& drive) {
+  speed_ = SpeedProfile::constant(drive.speed_rad_s, drive.angle_rad - drive.speed_rad_s * t);
+  speed_.reserve_for_commands();
+  reset(t);
+}
 
 const char* to_string(RealtimeScheme s) {
   return s == RealtimeScheme::Verlet ? "verlet" : "trigonometric";

@@ -2,6 +2,7 @@
 // samples published on the simulator's topics (ros_glue::MessageStream) by a publisher thread,
 // live speed from a topic or a service, status and /diagnostics. Settings are private
 // parameters; the engine is the YAML file named by ~config_file, read by the CLI's loader.
+#include "valvetrain_hil/Reload.h"
 #include "valvetrain_hil/SetSpeed.h"
 #include "valvetrain_hil/SimulatorStatus.h"
 #include "valvetrain_hil/config/engine_loader.h"
@@ -22,6 +23,7 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -107,6 +109,10 @@ class SimulatorNode {
     if (active.empty()) active = loaded.engine.active_elements;
     model::RealtimeModelOptions rt;
     rt.cutoff_hz = pnh_.param("realtime_model/cutoff_hz", rt.cutoff_hz);
+    kind_ = kind;
+    active_ = active;
+    realtime_options_ = rt;
+    config_file_ = config_file;
     auto sim = runtime::make_simulation(kind, loaded.engine, active, model::SpeedProfile::constant(start_speed),
                                         solver::Settings(), rt);
     speed_ = std::make_unique<runtime::SpeedArbiter>(start_speed);
@@ -121,6 +127,8 @@ class SimulatorNode {
     status_pub_ = nh_.advertise<SimulatorStatus>("status", 10);
     metadata_pub_ = nh_.advertise<SimulationMetadata>(ros_glue::topics::kMetadata, 1, true);
     speed_sub_ = nh_.subscribe("speed_command", 10, &SimulatorNode::on_speed, this);
+    oil_sub_ = nh_.subscribe("oil_temperature", 10, &SimulatorNode::on_oil_temperature, this);
+    services_.push_back(nh_.advertiseService("reload", &SimulatorNode::on_reload, this));
     services_.push_back(nh_.advertiseService("set_speed", &SimulatorNode::on_set_speed, this));
     services_.push_back(nh_.advertiseService("reset", &SimulatorNode::on_reset, this));
     services_.push_back(nh_.advertiseService("pause", &SimulatorNode::on_pause, this));
@@ -159,8 +167,9 @@ class SimulatorNode {
         std::this_thread::sleep_for(std::chrono::microseconds(500));
         continue;
       }
-      if (s->stamp_origin_s != last_origin) {  // start, or the time map moved (pause, reset)
+      if (s->stamp_origin_s != last_origin) {  // start, or the time map moved (pause, reset, reload)
         last_origin = s->stamp_origin_s;
+        std::lock_guard<std::mutex> lock(prov_mutex_);
         prov_.model_time_origin_s = last_origin;
         const ros::Time t0 = ros_glue::stamp_of(last_origin, 0.0);
         metadata_pub_.publish(ros_glue::make_metadata(prov_, t0));
@@ -176,6 +185,39 @@ class SimulatorNode {
       return;
     }
     speed_->command(runtime::SpeedSource::Topic, m->data);
+  }
+  void on_oil_temperature(const std_msgs::Float64::ConstPtr& m) {
+    if (!(m->data > 200.0 && m->data < 500.0)) {  // a Celsius value sent by mistake lands here
+      ROS_WARN_THROTTLE(5, "oil_temperature %g ignored: expected kelvin in (200, 500)", m->data);
+      return;
+    }
+    loop_->set_oil_temperature(m->data);
+  }
+  bool on_reload(Reload::Request& q, Reload::Response& r) {
+    const std::string path = q.config_file.empty() ? config_file_ : q.config_file;
+    try {
+      const auto loaded = config::load_engine_file(path);
+      auto next = runtime::make_simulation(kind_, loaded.engine, active_, model::SpeedProfile::constant(0.0),
+                                           solver::Settings(), realtime_options_);
+      const std::string why = loop_->replace(std::move(next));
+      if (!why.empty()) throw std::runtime_error(why);
+      {
+        std::lock_guard<std::mutex> lock(prov_mutex_);
+        prov_.config_file = path;
+        prov_.config_sha256 = loaded.content_sha256;
+        prov_.engine_name = loaded.engine.name;
+        prov_.model_description = loop_->layout().model_description;
+      }
+      config_file_ = path;
+      r.success = true;
+      r.message = "reloaded " + path;
+      ROS_INFO("reloaded %s", path.c_str());
+    } catch (const std::exception& e) {
+      r.success = false;
+      r.message = e.what();
+      ROS_WARN("reload refused, the running model is untouched: %s", e.what());
+    }
+    return true;
   }
   bool on_set_speed(SetSpeed::Request& q, SetSpeed::Response& r) {
     if (!std::isfinite(q.speed_rad_s)) {
@@ -222,6 +264,8 @@ class SimulatorNode {
     m.commanded_speed_rad_s = st.commanded_speed_rad_s;
     m.model_speed_rad_s = st.model_speed_rad_s;
     m.live_speed = st.live_speed;
+    m.oil_temperature_K = st.oil_temperature_K;
+    m.config_file = config_file_;
     m.ring_drops = st.ring_drops;
     m.model_time_s = st.model_time_s;
     m.real_time_factor = st.real_time_factor;
@@ -265,6 +309,12 @@ class SimulatorNode {
   std::unique_ptr<TopicEmitter> emitter_;
   std::unique_ptr<ros_glue::MessageStream> stream_;
   output::Provenance prov_;
+  std::mutex prov_mutex_;
+  runtime::ModelKind kind_ = runtime::ModelKind::Realtime;
+  std::vector<std::string> active_;
+  model::RealtimeModelOptions realtime_options_;
+  std::string config_file_;
+  ros::Subscriber oil_sub_;
   ros::Publisher status_pub_, metadata_pub_;
   ros::Subscriber speed_sub_;
   std::vector<ros::ServiceServer> services_;

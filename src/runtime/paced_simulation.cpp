@@ -116,6 +116,31 @@ void PacedSimulation::with_parked(const std::function<void(Simulation&)>& f) {
   while (parked_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::microseconds(100));
 }
 
+std::string PacedSimulation::replace(std::unique_ptr<Simulation> next) {
+  const model::OutputLayout& a = layout_;
+  const model::OutputLayout& b = next->layout();
+  if (a.element_names != b.element_names)
+    return "the new configuration drives other elements than the running model (restart the node to change them)";
+  if (a.node_positions_m.size() != b.node_positions_m.size())
+    return "the new camshaft has " + std::to_string(b.node_positions_m.size()) + " FE nodes, the running one " +
+           std::to_string(a.node_positions_m.size()) + " (restart the node to change the mesh)";
+  std::string error;
+  with_parked([&](Simulation&) {
+    const double t = static_cast<double>(next_index_ - 1) / options_.sample_rate_hz;
+    model::DriveState drive;
+    drive.angle_rad = last_angle_rad_;
+    drive.speed_rad_s = local_.model_speed_rad_s;
+    if (!next->restart(t, drive)) {
+      error = "this model cannot take over a running one (only the real-time model can)";
+      return;
+    }
+    if (oil_applied_K_ > 0.0) next->set_oil_temperature(oil_applied_K_);
+    sim_ = std::move(next);
+    layout_ = sim_->layout();  // same shape: model description and names may differ
+  });
+  return error;
+}
+
 bool PacedSimulation::reset() {
   bool ok = false;
   with_parked([&](Simulation& s) { ok = s.reset(); });  // the loop clears a solver error as it resumes
@@ -157,6 +182,7 @@ bool PacedSimulation::produce(std::uint64_t index) {
   slot->index = index;
   slot->stamp_origin_s = stamp_origin_s_;
   local_.model_speed_rad_s = slot->sample.cam_speed_rad_s;
+  last_angle_rad_ = slot->sample.cam_angle_rad;
   if (dropped)
     ++local_.ring_drops;
   else
@@ -178,6 +204,12 @@ void PacedSimulation::tick(double deadline_s) {
     local_.live_speed = sim_->command_speed(model_t, cmd.speed_rad_s, options_.speed_ramp_rad_s2);
     local_.commanded_speed_rad_s = cmd.speed_rad_s;
     local_.speed_source = cmd.source;
+  }
+  const double oil = oil_command_K_.load(std::memory_order_acquire);
+  if (oil > 0.0 && oil != oil_applied_K_) {
+    oil_applied_K_ = oil;
+    local_.live_oil_temperature = sim_->set_oil_temperature(oil);
+    local_.oil_temperature_K = oil;
   }
   if (mode == RunMode::Paused || monitor_.reason() == DegradedReason::SolverError) {
     monitor_.tick(false, 0.0);

@@ -102,6 +102,14 @@ class RealtimeSimulation : public Simulation {
     model_.reset(model_.time_s());
     return true;
   }
+  bool set_oil_temperature(double temperature_K) override {
+    model_.set_oil_temperature(temperature_K);
+    return true;
+  }
+  bool restart(double t, const model::DriveState& drive) override {
+    model_.restart(t, drive);
+    return true;
+  }
 
  private:
   model::RealtimeModel model_;

@@ -90,6 +90,13 @@ class RealtimeModel {
   /// Live speed: from model time t (>= time_s()), ramp toward target (SpeedProfile::command).
   void command_speed(double t, double target_rad_s, double ramp_rad_s2) { speed_.command(t, target_rad_s, ramp_rad_s2); }
   const Options& options() const { return options_; }
+  /// Live oil temperature [K]: every contact's viscosity follows the configured temperature law
+  /// from the next step on (allocation-free).
+  void set_oil_temperature(double temperature_K);
+  double oil_temperature_K() const { return oil_temperature_K_; }
+  /// Starts again at model time t from the quasi-static state, with the input at `drive`
+  /// (angle and speed held from there): a reloaded model taking over a running one.
+  void restart(double t, const DriveState& drive);
   long steps_taken() const { return steps_; }
   long evaluations() const { return evaluations_; }
 
@@ -130,6 +137,8 @@ class RealtimeModel {
   std::vector<ModalFlow> flow_;  // for a step of flow_step_
   double flow_step_ = 0.0;
   bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet
+  LubricantParameters lubricant_;
+  double oil_temperature_K_ = 0.0;
   double t_ = 0.0, step_ = 0.0;
   long steps_ = 0, evaluations_ = 0;
   bool prescribed_drive_ = true;

@@ -69,6 +69,8 @@ struct PacedStatus {
   SpeedSource speed_source = SpeedSource::Parameter;
   double commanded_speed_rad_s = 0.0, model_speed_rad_s = 0.0;
   bool live_speed = true;  ///< false: the model ignores speed commands (reference model)
+  double oil_temperature_K = 0.0;  ///< last applied live oil temperature (0: the configured one)
+  bool live_oil_temperature = true;  ///< false: the model ignores it
   LatencyHistogram wake_latency, compute;  ///< per tick [s]
   double period_s = 0.0;
   double real_time_factor = 0.0;  ///< model time over wall time since start
@@ -93,6 +95,13 @@ class PacedSimulation {
   bool reset();
   /// Parks the loop, runs f on the caller's thread with the Simulation, resumes.
   void with_parked(const std::function<void(Simulation&)>& f);
+  /// Replaces the running model by `next` (a reloaded configuration), which takes over at the
+  /// present model time, cam angle and speed. Refused (the running model untouched) when its
+  /// outputs are laid out differently (other elements or shaft nodes: the ring's slots and the
+  /// topics are sized for them) or it cannot take over. Returns "" or the reason.
+  std::string replace(std::unique_ptr<Simulation> next);
+  /// Live oil temperature [K], applied by the loop on its next tick.
+  void set_oil_temperature(double temperature_K) { oil_command_K_.store(temperature_K, std::memory_order_release); }
 
   SpscRing<StampedSample>& ring() { return *ring_; }
   const model::OutputLayout& layout() const { return layout_; }
@@ -123,6 +132,9 @@ class PacedSimulation {
   std::atomic<RunMode> mode_{RunMode::Realtime};
   std::atomic<bool> park_request_{false}, parked_{false};
   std::atomic<std::uint64_t> ticks_{0};
+  std::atomic<double> oil_command_K_{0.0};  // 0: none yet
+  double oil_applied_K_ = 0.0;
+  double last_angle_rad_ = 0.0;
   RealtimeSetupReport setup_report_;
   std::atomic<bool> started_{false};
 

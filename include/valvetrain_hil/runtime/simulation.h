@@ -36,6 +36,11 @@ class Simulation {
   /// Back to the quasi-static start at the present model time (allocates: not on the RT
   /// thread while it runs). False if the model cannot.
   virtual bool reset() { return false; }
+  /// Live oil temperature [K] (allocation-free). False if the model cannot take it.
+  virtual bool set_oil_temperature(double /*temperature_K*/) { return false; }
+  /// Take over at model time t with the input at `drive` (a reloaded model replacing a running
+  /// one; allocates). False if the model cannot.
+  virtual bool restart(double /*t*/, const model::DriveState& /*drive*/) { return false; }
   virtual double relative_tolerance() const { return 0.0; }
 };
 
