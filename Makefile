@@ -30,7 +30,8 @@ demo: build
 # Every result file that must appear: one per gtest source, the Python suite, the layer rule.
 EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)) \
   pytest-python.xml layers-header_rules.xml \
-  rostest-test_rostest_simulator_node.xml rosunit-simulator_node_topics.xml
+  rostest-test_rostest_simulator_node.xml rosunit-simulator_node_topics.xml \
+  rostest-test_rostest_simulator_fast.xml rosunit-simulator_fast_topics.xml
 
 test: build
 	@rm -rf $(BUILD)/test_results
@@ -49,13 +50,14 @@ test: build
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
 bench: build
-	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models -j$(JOBS) -- --no-print-directory
+	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_rt_node -j$(JOBS) -- --no-print-directory
 	@mkdir -p bench
 	@echo "the two models side by side (default engine, eight elements, 1100 r/min):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_models config/engine_4cyl_diesel.yaml bench/results.json
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reference config/engine_4cyl_diesel.yaml bench/results.json 0.01
 	@echo "reduced element alone against the reference, In.2 at 700 r/min, rigid shaft, RK4:"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reduced_element config/engine_4cyl_diesel.yaml
+	@$(BUILD)/devel/lib/valvetrain_hil/bench_rt_node config/engine_4cyl_diesel.yaml bench/results.json 60
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log out

@@ -120,8 +120,10 @@ class SimulatorNode {
     loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
     const auto& layout = loop_->layout();
 
-    // Publisher queues hold a second of messages.
-    const int queue = static_cast<int>(std::ceil(std::max(state_rate, 10.0)));
+    // Publisher queues hold a second of messages (of wall time: in fast mode up to 100 s of
+    // model time go by in one).
+    const double per_wall_second = o.mode == runtime::RunMode::Fast ? 100.0 : 1.0;
+    const int queue = static_cast<int>(std::ceil(std::max(state_rate, 10.0) * per_wall_second));
     emitter_ = std::make_unique<TopicEmitter>(nh_, layout, queue, o.mode == runtime::RunMode::Fast);
     stream_ = std::make_unique<ros_glue::MessageStream>(layout, o.sample_rate_hz, static_cast<int>(std::round(decimation)));
     status_pub_ = nh_.advertise<SimulatorStatus>("status", 10);

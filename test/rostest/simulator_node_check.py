@@ -15,7 +15,9 @@ import rospy
 import rostest
 from valvetrain_hil.msg import (AccelerometerBatch, CamContactArray, CamState, SimulationMetadata,
                                 SimulatorStatus)
-from valvetrain_hil.srv import SetSpeed
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+from valvetrain_hil.srv import Reload, SetSpeed
 
 NS = "/valvetrain/"
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -98,6 +100,51 @@ class SimulatorNodeTest(unittest.TestCase):
         steps = [abs(b - a) for a, b in zip(speeds, speeds[1:])]
         self.assertLessEqual(max(steps), 100.0 / 200.0 * 1.01)  # no step: at most ramp / state rate
         self.assertEqual(self.status.msgs[-1].speed_source, "service")
+
+    def latest_status(self, after):
+        deadline = time.time() + 5
+        while time.time() < deadline:
+            fresh = [m for m in self.status.msgs if m.header.stamp.to_sec() > after]
+            if fresh:
+                return fresh[-1]
+            time.sleep(0.05)
+        self.fail("no status message")
+
+    def test_z_services_reload_oil_pause_reset(self):
+        reload = rospy.ServiceProxy(NS + "reload", Reload)
+        reload.wait_for_service(10)
+        with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as bad:
+            bad.write(open(os.path.join(SOURCE, "config/engine_4cyl_diesel.yaml")).read()
+                      .replace("max_element_length_m: 0.02", "max_element_length_m: -0.02"))
+        r = reload(bad.name)
+        self.assertFalse(r.success)
+        self.assertIn(bad.name, r.message)  # the error names the file (and line, key)
+        self.assertIn("max_element_length_m", r.message)
+        n = len(self.cam.msgs)
+        time.sleep(0.5)
+        self.assertGreater(len(self.cam.msgs), n + 50, "the model stopped after a refused reload")
+        r = reload("")  # the running file again: accepted, taken over where it stands
+        self.assertTrue(r.success, r.message)
+        time.sleep(0.3)
+        stamps = [m.header.stamp.to_sec() for m in self.cam.msgs[-40:]]
+        self.assertTrue(all(b > a for a, b in zip(stamps, stamps[1:])))
+
+        pub = rospy.Publisher(NS + "oil_temperature", Float64, queue_size=1, latch=True)
+        pub.publish(Float64(393.15))
+        st = self.latest_status(time.time() + 0.3)
+        self.assertAlmostEqual(st.oil_temperature_K, 393.15)
+
+        pause = rospy.ServiceProxy(NS + "pause", SetBool)
+        self.assertTrue(pause(True).success)
+        self.assertEqual(self.latest_status(time.time() + 0.2).mode, "paused")
+        t_paused = self.latest_status(time.time()).model_time_s
+        time.sleep(0.5)
+        self.assertAlmostEqual(self.latest_status(time.time()).model_time_s, t_paused, delta=1e-3)
+        self.assertTrue(pause(False).success)
+        self.assertEqual(self.latest_status(time.time() + 0.2).mode, "realtime")
+        self.assertTrue(rospy.ServiceProxy(NS + "reset", Trigger)().success)
+        st = self.latest_status(time.time() + 0.3)
+        self.assertFalse(st.degraded and st.degraded_reason.startswith("solver"))
 
 
 if __name__ == "__main__":

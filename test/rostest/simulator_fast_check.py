@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""Checks the simulator node in fast mode (test/rostest/simulator_fast.test): every topic
+published with its documented type at its rate in model time, /clock advancing with the
+stamps, accelerometer samples contiguous over many batches, faster than real time."""
+import sys
+import time
+import unittest
+
+import rospy
+import rostest
+from rosgraph_msgs.msg import Clock
+from valvetrain_hil.msg import (AccelerometerBatch, CamContactArray, CamshaftState, CamState, SimulationMetadata,
+                                SimulatorStatus, ValveTrainMotionArray)
+
+NS = "/valvetrain/"
+TOPICS = {"cam_state": CamState, "contacts": CamContactArray, "valve_train": ValveTrainMotionArray,
+          "camshaft_state": CamshaftState, "valve_acceleration/in_2": AccelerometerBatch,
+          "valve_acceleration/ex_2": AccelerometerBatch, "metadata": SimulationMetadata, "status": SimulatorStatus}
+
+
+class SimulatorFastTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("simulator_fast_check")
+        cls.msgs = {t: [] for t in TOPICS}
+        cls.subs = [rospy.Subscriber(NS + t, c, cls.msgs[t].append, queue_size=100000) for t, c in TOPICS.items()]
+        cls.clock = []
+        cls.subs.append(rospy.Subscriber("/clock", Clock, cls.clock.append, queue_size=100000))
+        deadline = time.time() + 30
+        while not cls.msgs["metadata"] and time.time() < deadline:
+            time.sleep(0.1)
+        cls.wall0 = time.time()
+        time.sleep(4.0)
+        cls.wall = time.time() - cls.wall0
+        cls.snapshot = {t: m[:] for t, m in cls.msgs.items()}
+
+    def test_every_topic_at_its_rate_in_model_time(self):
+        for topic in TOPICS:
+            self.assertTrue(self.snapshot[topic], f"nothing on {topic}")
+        for topic in ("cam_state", "contacts", "valve_train", "camshaft_state"):
+            stamps = [m.header.stamp.to_sec() for m in self.snapshot[topic]]
+            steps = [b - a for a, b in zip(stamps, stamps[1:])]
+            self.assertAlmostEqual(min(steps), 0.02, delta=1e-6, msg=topic)  # 50 Hz in model time
+            self.assertAlmostEqual(max(steps), 0.02, delta=1e-6, msg=topic + ": a gap (dropped messages)")
+
+    def test_accelerometer_samples_are_contiguous(self):
+        for topic in ("valve_acceleration/in_2", "valve_acceleration/ex_2"):
+            b = self.snapshot[topic]
+            self.assertGreater(len(b), 50)
+            for x, y in zip(b, b[1:]):
+                self.assertEqual(y.first_sample_index, x.first_sample_index + len(x.samples), topic)
+            self.assertTrue(all(len(x.samples) == 400 for x in b[1:-1]))  # 20 kHz / 50 Hz
+
+    def test_clock_follows_the_stamps_and_runs_faster_than_real_time(self):
+        self.assertTrue(self.clock)
+        ticks = [c.clock.to_sec() for c in self.clock]
+        self.assertTrue(all(b >= a for a, b in zip(ticks, ticks[1:])))
+        cam_stamps = {m.header.stamp.to_sec() for m in self.snapshot["cam_state"]}
+        self.assertTrue(set(ticks[:100]) <= cam_stamps | set(ticks[:1]))
+        status = self.msgs["status"][-1]
+        self.assertEqual(status.mode, "fast")
+        self.assertGreater(status.real_time_factor, 1.0)
+        self.assertEqual(status.ring_drops, 0)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("valvetrain_hil", "simulator_fast_topics", SimulatorFastTest, sys.argv)
