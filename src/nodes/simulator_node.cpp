@@ -117,6 +117,7 @@ class SimulatorNode {
                                         solver::Settings(), rt);
     speed_ = std::make_unique<runtime::SpeedArbiter>(start_speed);
     const std::string integrator = sim->integrator_name();
+    prov_integrator_ = integrator;
     loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
     const auto& layout = loop_->layout();
 
@@ -303,6 +304,12 @@ class SimulatorNode {
     d.add("solver errors", st.solver_errors);
     d.add("speed source", runtime::to_string(st.speed_source));
     d.add("model time [s]", st.model_time_s);
+    d.add("integrator", prov_integrator_);
+    d.add("solver steps", st.solver.steps);
+    d.add("solver RHS evaluations", st.solver.rhs_evaluations);
+    d.add("solver last step [us]", 1e6 * st.solver.last_step_s);
+    d.add("solver nonlinear / error-test failures",
+          std::to_string(st.solver.nonlinear_failures) + " / " + std::to_string(st.solver.error_test_failures));
   }
 
   ros::NodeHandle nh_, pnh_;
@@ -316,6 +323,7 @@ class SimulatorNode {
   std::vector<std::string> active_;
   model::RealtimeModelOptions realtime_options_;
   std::string config_file_;
+  std::string prov_integrator_;
   ros::Subscriber oil_sub_;
   ros::Publisher status_pub_, metadata_pub_;
   ros::Subscriber speed_sub_;

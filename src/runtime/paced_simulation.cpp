@@ -248,6 +248,7 @@ void PacedSimulation::publish_status(double now_s) {
   local_.backlog_s = monitor_.backlog_s();
   local_.degraded = monitor_.degraded();
   local_.degraded_reason = monitor_.reason();
+  if (local_.ticks % 100 == 0) local_.solver = sim_->statistics();
   const double wall = now_s - start_wall_s_;
   local_.real_time_factor = wall > 0.0 ? (local_.model_time_s - start_model_s_) / wall : 0.0;
   if (status_mutex_.try_lock()) {

@@ -6,6 +6,7 @@ import sys
 import time
 import unittest
 
+import offline_run
 import rospy
 import rostest
 from rosgraph_msgs.msg import Clock
@@ -61,6 +62,12 @@ class SimulatorFastTest(unittest.TestCase):
         self.assertEqual(status.mode, "fast")
         self.assertGreater(status.real_time_factor, 1.0)
         self.assertEqual(status.ring_drops, 0)
+
+    def test_numbers_match_valvetrain_simulate(self):
+        # The subscription starts after the run did: the first messages received, offline to there.
+        contacts = self.snapshot["contacts"][:20]
+        offline_run.assert_contacts_match(self, contacts, self.snapshot["metadata"][-1].model_time_origin,
+                                          ["In.2", "Ex.2"], contacts[-1].model_time + 0.001)
 
 
 if __name__ == "__main__":

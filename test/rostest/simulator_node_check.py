@@ -2,15 +2,14 @@
 """Checks the running simulator node (test/rostest/simulator_node.test): topic types and rates,
 contiguous accelerometer samples, stamps that line up across topics, numbers equal to
 `valvetrain simulate` with the same model and speed, and a ramp-limited speed command."""
-import csv
 import math
 import os
-import subprocess
 import sys
 import tempfile
 import time
 import unittest
 
+import offline_run
 import rospy
 import rostest
 from valvetrain_hil.msg import (AccelerometerBatch, CamContactArray, CamState, SimulationMetadata,
@@ -20,7 +19,7 @@ from std_srvs.srv import SetBool, Trigger
 from valvetrain_hil.srv import Reload, SetSpeed
 
 NS = "/valvetrain/"
-SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SOURCE = offline_run.SOURCE
 
 
 class Collector:
@@ -67,25 +66,8 @@ class SimulatorNodeTest(unittest.TestCase):
     def test_numbers_match_valvetrain_simulate(self):
         # The same model, engine and speed offline: at the same model time the same force.
         _, contacts, _ = self.window
-        origin = self.meta.msgs[-1].model_time_origin
         first = [m for m in contacts if m.model_time < 0.45][:40]
-        self.assertTrue(first, "no contacts message in the first 0.45 s of model time")
-        with tempfile.TemporaryDirectory() as d:
-            out = os.path.join(d, "run.csv")
-            subprocess.run([os.path.join(SOURCE, "build/devel/bin/valvetrain"), "simulate",
-                            os.path.join(SOURCE, "config/engine_4cyl_diesel.yaml"), "--model", "realtime",
-                            "--cam-rpm", "700", "--active", "In.2", "--duration", "0.5", "--out", out,
-                            "--quiet"], check=True, timeout=120)
-            rows = [r for r in csv.reader(l for l in open(out) if not l.startswith("#"))]
-        head, rows = rows[0], rows[1:]
-        col = head.index("In.2.normal_force_N")
-        by_index = {round(float(r[0]) * 20000): float(r[col]) for r in rows}
-        for m in first:
-            self.assertAlmostEqual((m.header.stamp.to_sec() - origin), m.model_time, delta=1e-6)
-            expected = by_index[round(m.model_time * 20000)]
-            # Measured: equal to 2e-6 relative (the node applies its start speed as a live
-            # command, which rebuilds the speed profile; the bounces amplify the last bits).
-            self.assertAlmostEqual(m.contacts[0].normal_force, expected, delta=1e-4 * max(10.0, abs(expected)))
+        offline_run.assert_contacts_match(self, first, self.meta.msgs[-1].model_time_origin, ["In.2"], 0.5)
 
     def test_speed_command_is_ramped(self):
         set_speed = rospy.ServiceProxy(NS + "set_speed", SetSpeed)

@@ -74,6 +74,7 @@ struct PacedStatus {
   LatencyHistogram wake_latency, compute;  ///< per tick [s]
   double period_s = 0.0;
   double real_time_factor = 0.0;  ///< model time over wall time since start
+  solver::Statistics solver;      ///< the model's integrator counters (every 100 ticks)
   char last_error[256] = {0};
 };
 
