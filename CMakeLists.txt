@@ -45,6 +45,7 @@ add_library(vt_model
   src/model/reference_model.cpp
   src/model/modal_reduction.cpp
   src/model/reduced_element.cpp
+  src/model/modal_kernels.cpp
   src/model/cam_tappet_parameters.cpp
   src/model/realtime_model.cpp)
 target_include_directories(vt_model PUBLIC include)

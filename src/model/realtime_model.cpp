@@ -1,5 +1,7 @@
 #include "valvetrain_hil/model/realtime_model.h"
 
+#include "modal_kernels.h"
+
 #include "valvetrain_hil/model/cam_tappet_parameters.h"
 #include "valvetrain_hil/model/camshaft_fe.h"
 #include "valvetrain_hil/model/ehl_line_contact.h"
@@ -61,6 +63,15 @@ struct ShaftPart {
   }
   Eigen::MatrixXd shapes;
 };
+
+/// y (+)= alpha A x and y (+)= alpha A^T x with the vectorised kernels (Eigen's products
+/// of these small dynamic matrices cost more in dispatch than in arithmetic).
+void mv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.0, bool accumulate = false) {
+  kernels::matvec(static_cast<int>(a.rows()), static_cast<int>(a.cols()), a.data(), x, alpha, accumulate, y);
+}
+void mtv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.0, bool accumulate = false) {
+  kernels::matvec_transposed(static_cast<int>(a.rows()), static_cast<int>(a.cols()), a.data(), x, alpha, accumulate, y);
+}
 
 void cutoff_check(int modes, double cutoff_hz, const char* what) {
   if (modes < 1)
@@ -218,7 +229,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
   own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
   own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
-  flow_.assign(static_cast<std::size_t>(n_), ModalFlow());
+  for (auto* f : {&flow_xx_, &flow_xv_, &flow_vx_, &flow_vv_, &half_kick_}) f->assign(static_cast<std::size_t>(n_), 0.0);
   double c_coupling = 0.0;  // the damping left explicit: between modes
   for (auto& el : elements_) {
     const auto k = el.model->modal_stiffness();
@@ -309,15 +320,15 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   Eigen::Map<const Eigen::VectorXd> xz(x + s.z.offset, s.z.modes), vz(v + s.z.offset, s.z.modes);
   Eigen::Map<const Eigen::VectorXd> xt(x + s.torsion.offset, s.torsion.modes), vt(v + s.torsion.offset, s.torsion.modes);
   // Shaft motion at the cams: retained modes plus the other cams' last forces.
-  s.wy.noalias() = s.y.at_cams * xy;
-  s.wy.noalias() += s.y.residual_lagged * s.fy;
-  s.wz.noalias() = s.z.at_cams * xz;
-  s.wz.noalias() += s.z.residual_lagged * s.fz;
-  s.wy_rate.noalias() = s.y.at_cams * vy;
-  s.wz_rate.noalias() = s.z.at_cams * vz;
-  s.phi.noalias() = s.torsion.at_cams * xt;
-  s.phi.noalias() -= s.torsion.residual_lagged * s.torque;
-  s.phi_rate.noalias() = s.torsion.at_cams * vt;
+  mv(s.y.at_cams, xy.data(), s.wy.data());
+  mv(s.y.residual_lagged, s.fy.data(), s.wy.data(), 1.0, true);
+  mv(s.z.at_cams, xz.data(), s.wz.data());
+  mv(s.z.residual_lagged, s.fz.data(), s.wz.data(), 1.0, true);
+  mv(s.y.at_cams, vy.data(), s.wy_rate.data());
+  mv(s.z.at_cams, vz.data(), s.wz_rate.data());
+  mv(s.torsion.at_cams, xt.data(), s.phi.data());
+  mv(s.torsion.residual_lagged, s.torque.data(), s.phi.data(), -1.0, true);
+  mv(s.torsion.at_cams, vt.data(), s.phi_rate.data());
   for (auto& el : elements_) {
     const int j = el.cam;
     const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
@@ -348,14 +359,14 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   }
   Eigen::Map<Eigen::VectorXd> ay(a + s.y.offset, s.y.modes), az(a + s.z.offset, s.z.modes),
       at(a + s.torsion.offset, s.torsion.modes);
-  ay.noalias() = s.y.at_cams.transpose() * s.fy;
-  az.noalias() = s.z.at_cams.transpose() * s.fz;
-  at.noalias() = -(s.torsion.at_cams.transpose() * s.torque);
+  mtv(s.y.at_cams, s.fy.data(), ay.data());
+  mtv(s.z.at_cams, s.fz.data(), az.data());
+  mtv(s.torsion.at_cams, s.torque.data(), at.data(), -1.0);
   if (!linearising_) at += s.torsion.inertia_load * drive.accel_rad_s2;
   if (coupling_only) {
-    ay.noalias() -= s.y.damping_coupling * vy;
-    az.noalias() -= s.z.damping_coupling * vz;
-    at.noalias() -= s.torsion.damping_coupling * vt;
+    mv(s.y.damping_coupling, vy.data(), ay.data(), -1.0, true);
+    mv(s.z.damping_coupling, vz.data(), az.data(), -1.0, true);
+    mv(s.torsion.damping_coupling, vt.data(), at.data(), -1.0, true);
     if (!stiffness_in_kicks_) return;
     ay -= s.y.omega2.cwiseProduct(xy);
     az -= s.z.omega2.cwiseProduct(xz);
@@ -391,24 +402,22 @@ bool RealtimeModel::step(double h) {
   // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
   // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
   if (std::abs(h - flow_step_) > 1e-9 * h) {  // advance_to's equal steps differ in rounding only
-    for (int i = 0; i < n_; ++i)
-      flow_[i] = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
+    for (int i = 0; i < n_; ++i) {
+      const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
+      flow_xx_[i] = f.xx;
+      flow_xv_[i] = f.xv;
+      flow_vx_[i] = f.vx;
+      flow_vv_[i] = f.vv;
+      half_kick_[i] = 0.5 * h * f.kick;
+    }
     flow_step_ = h;
   }
-  const int n = n_;
-  for (int i = 0; i < n; ++i) {
-    const double kick = 0.5 * h * flow_[i].kick;
-    v_[i] += kick * a_[i];
-    flow_[i].apply(x_[i], v_[i]);
-    v_pred_[i] = v_[i] + kick * a_[i];  // the velocity-dependent coupling at a predicted velocity
-  }
+  // The velocity-dependent coupling is taken at the predicted velocity v_pred_.
+  kernels::kick_and_flow(n_, flow_xx_.data(), flow_xv_.data(), flow_vx_.data(), flow_vv_.data(), half_kick_.data(),
+                         a_.data(), x_.data(), v_.data(), v_pred_.data());
   t_ += h;
   evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
-  double check = 0.0;
-  for (int i = 0; i < n; ++i) {
-    v_[i] += 0.5 * h * flow_[i].kick * a_[i];
-    check += a_[i];
-  }
+  const double check = kernels::closing_kick(n_, half_kick_.data(), a_.data(), v_.data());
   update_films(h);
   ++steps_;
   if (!std::isfinite(check)) {
@@ -491,18 +500,15 @@ void RealtimeModel::output(Sample& out) const {
   out.time_s = t_;
   out.cam_angle_rad = wrap_angle(drive.angle_rad);
   out.cam_speed_rad_s = drive.speed_rad_s;
-  const auto part = [&](const ShaftPart& p, const std::vector<double>& st) {
-    return Eigen::Map<const Eigen::VectorXd>(st.data() + p.offset, p.modes);
-  };
   // Shaft at every node: retained modes plus the dropped modes' response to this evaluation's
   // cam forces.
-  s.ny.noalias() = s.y.at_nodes * part(s.y, x_);
-  s.ny.noalias() += s.y.residual_at_nodes * s.fy;
-  s.nz.noalias() = s.z.at_nodes * part(s.z, x_);
-  s.nz.noalias() += s.z.residual_at_nodes * s.fz;
-  s.nt.noalias() = s.torsion.at_nodes * part(s.torsion, x_);
-  s.nt.noalias() -= s.torsion.residual_at_nodes * s.torque;
-  s.nt_rate.noalias() = s.torsion.at_nodes * part(s.torsion, v_);
+  mv(s.y.at_nodes, x_.data() + s.y.offset, s.ny.data());
+  mv(s.y.residual_at_nodes, s.fy.data(), s.ny.data(), 1.0, true);
+  mv(s.z.at_nodes, x_.data() + s.z.offset, s.nz.data());
+  mv(s.z.residual_at_nodes, s.fz.data(), s.nz.data(), 1.0, true);
+  mv(s.torsion.at_nodes, x_.data() + s.torsion.offset, s.nt.data());
+  mv(s.torsion.residual_at_nodes, s.torque.data(), s.nt.data(), -1.0, true);
+  mv(s.torsion.at_nodes, v_.data() + s.torsion.offset, s.nt_rate.data());
   const int nodes = s.nodes;
   out.node_deflection_y_m.resize(static_cast<std::size_t>(nodes));
   out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes));
@@ -519,12 +525,12 @@ void RealtimeModel::output(Sample& out) const {
   } else {
     out.drive_torque_Nm = -drive_.stiffness_Nm_rad * nt[0] - drive_.damping_Nms_rad * nt_rate[0];
   }
-  s.cy.noalias() = s.y.at_cams * part(s.y, x_);
-  s.cy.noalias() += s.y.residual * s.fy;
-  s.cz.noalias() = s.z.at_cams * part(s.z, x_);
-  s.cz.noalias() += s.z.residual * s.fz;
-  s.cphi.noalias() = s.torsion.at_cams * part(s.torsion, x_);
-  s.cphi.noalias() -= s.torsion.residual * s.torque;
+  mv(s.y.at_cams, x_.data() + s.y.offset, s.cy.data());
+  mv(s.y.residual, s.fy.data(), s.cy.data(), 1.0, true);
+  mv(s.z.at_cams, x_.data() + s.z.offset, s.cz.data());
+  mv(s.z.residual, s.fz.data(), s.cz.data(), 1.0, true);
+  mv(s.torsion.at_cams, x_.data() + s.torsion.offset, s.cphi.data());
+  mv(s.torsion.residual, s.torque.data(), s.cphi.data(), -1.0, true);
   const Eigen::VectorXd &cy = s.cy, &cz = s.cz, &cphi = s.cphi;
   out.elements.resize(elements_.size());
   for (std::size_t i = 0; i < elements_.size(); ++i) {

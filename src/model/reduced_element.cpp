@@ -1,5 +1,7 @@
 #include "valvetrain_hil/model/reduced_element.h"
 
+#include "modal_kernels.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -97,17 +99,11 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
   const double f_in = k_ct_ * u + c_ct_ * u_dot;
   // Compressions without the corrections, and their rates (residual part quasi-static).
   double d_lin[kContacts], rate[kContacts];
+  kernels::contact_projections(bt, m, eta, eta_dot, d_lin, rate);
   for (int j = 0; j < kContacts; ++j) {
-    const double* b = bt + j * m;
-    double d = 0.0, r = 0.0;
-#pragma omp simd reduction(+ : d, r)
-    for (int i = 0; i < m; ++i) {
-      d += b[i] * eta[i];
-      r += b[i] * eta_dot[i];
-    }
-    d_lin[j] = d + res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot +
-               input_coeff_[j] * u + res_damping_[j] * u_dot;
-    rate[j] = r + (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
+    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot + input_coeff_[j] * u +
+                res_damping_[j] * u_dot;
+    rate[j] += (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
   }
   // Corrections g (actual force minus the base model's linear force) from
   // g = F(d_lin - R g): Newton on three unknowns from the previous evaluation's answer.
@@ -132,20 +128,9 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
     g -= jac.inverse() * res;
   }
-#pragma omp simd
-  for (int i = 0; i < m; ++i)
-    eta_ddot[i] = modal_const_[i] + modal_input_[i] * f_in + modal_input_rate_[i] * u_dot -
-                  bt[i] * g[0] - bt[i + m] * g[1] - bt[i + 2 * m] * g[2];
-  // The modal damping is symmetric: row i is column i, a contiguous dot product.
   const double* c = kOwnDamping ? modal_damping_.data() : modal_damping_coupling_.data();
-  for (int i = 0; i < m; ++i) {
-    const double* ci = c + i * m;
-    double d = 0.0;
-#pragma omp simd reduction(+ : d)
-    for (int j = 0; j < m; ++j) d += ci[j] * eta_dot[j];
-    eta_ddot[i] -= d;
-    if constexpr (kOwnStiffness) eta_ddot[i] -= omega2_[i] * eta[i];
-  }
+  kernels::modal_accelerations(m, modal_const_.data(), modal_input_.data(), f_in, modal_input_rate_.data(), u_dot, bt,
+                               g.data(), c, eta_dot, kOwnStiffness ? omega2_.data() : nullptr, eta, eta_ddot);
   return out;
 }
 

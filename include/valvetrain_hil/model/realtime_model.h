@@ -134,7 +134,9 @@ class RealtimeModel {
   std::vector<double> x_, v_, v_pred_;
   std::vector<double> a_;  // coupling accelerations of the last evaluation
   std::vector<double> own_stiffness_, own_damping_;  // w_i^2, c_ii per coordinate
-  std::vector<ModalFlow> flow_;  // for a step of flow_step_
+  // Each coordinate's flow over flow_step_ (ModalFlow, by component for the step's loops) and
+  // its half kick h/2 psi.
+  std::vector<double> flow_xx_, flow_xv_, flow_vx_, flow_vv_, half_kick_;
   double flow_step_ = 0.0;
   bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet
   LubricantParameters lubricant_;

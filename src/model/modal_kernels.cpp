@@ -1,0 +1,138 @@
+#include "modal_kernels.h"
+
+#include <utility>
+
+// Each entry point is compiled twice, for AVX2 + FMA and for the baseline, and the loader picks
+// by CPU; inside, the mode count is a compile-time constant for the common sizes, so the
+// loops unroll into registers (at a dozen modes a runtime-length loop spends more on its
+// bounds and remainders than on arithmetic: measured with callgrind).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define VT_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define VT_CLONES
+#endif
+#define VT_INLINE __attribute__((always_inline)) inline
+
+namespace valvetrain_hil::model::kernels {
+
+namespace {
+constexpr int kFixedUpTo = 24;
+
+template <int M>
+VT_INLINE void projections(const double* b, int m_dyn, const double* x, const double* v, double* dx, double* dv) {
+  const int m = M > 0 ? M : m_dyn;
+  for (int j = 0; j < 3; ++j) {
+    const double* bj = b + j * m;
+    double d = 0.0, r = 0.0;
+#pragma omp simd reduction(+ : d, r)
+    for (int i = 0; i < m; ++i) {
+      d += bj[i] * x[i];
+      r += bj[i] * v[i];
+    }
+    dx[j] = d;
+    dv[j] = r;
+  }
+}
+
+template <int M>
+VT_INLINE void accelerations(int m_dyn, const double* base, const double* input, double f, const double* rate,
+                             double u_dot, const double* b, const double* g, const double* c, const double* v,
+                             const double* w2, const double* x, double* a) {
+  const int m = M > 0 ? M : m_dyn;
+  double acc[M > 0 ? M : 1];
+  double* out = M > 0 ? acc : a;
+#pragma omp simd
+  for (int i = 0; i < m; ++i)
+    out[i] = base[i] + input[i] * f + rate[i] * u_dot - b[i] * g[0] - b[i + m] * g[1] - b[i + 2 * m] * g[2];
+  if (w2) {
+#pragma omp simd
+    for (int i = 0; i < m; ++i) out[i] -= w2[i] * x[i];
+  }
+  // a -= C v column by column: no reductions, the accumulator stays in registers.
+  for (int j = 0; j < m; ++j) {
+    const double vj = v[j];
+    const double* cj = c + j * m;
+#pragma omp simd
+    for (int i = 0; i < m; ++i) out[i] -= cj[i] * vj;
+  }
+  if constexpr (M > 0)
+    for (int i = 0; i < m; ++i) a[i] = acc[i];
+}
+
+template <template <int> class F, int... Ms, typename... Args>
+VT_INLINE void dispatch(int m, std::integer_sequence<int, Ms...>, Args&&... args) {
+  bool done = false;
+  ((m == Ms + 1 ? (F<Ms + 1>::run(std::forward<Args>(args)...), done = true) : false) || ...);
+  if (!done) F<0>::run(std::forward<Args>(args)...);
+}
+
+template <int M>
+struct Projections {
+  template <typename... A>
+  static VT_INLINE void run(A... a) { projections<M>(a...); }
+};
+template <int M>
+struct Accelerations {
+  template <typename... A>
+  static VT_INLINE void run(A... a) { accelerations<M>(a...); }
+};
+}  // namespace
+
+VT_CLONES void contact_projections(const double* b, int m, const double* x, const double* v, double* dx,
+                                   double* dv) {
+  dispatch<Projections>(m, std::make_integer_sequence<int, kFixedUpTo>(), b, m, x, v, dx, dv);
+}
+
+VT_CLONES void modal_accelerations(int m, const double* base, const double* input, double f, const double* rate,
+                                   double u_dot, const double* b, const double* g, const double* c,
+                                   const double* v, const double* w2, const double* x, double* a) {
+  dispatch<Accelerations>(m, std::make_integer_sequence<int, kFixedUpTo>(), m, base, input, f, rate, u_dot, b, g, c,
+                          v, w2, x, a);
+}
+
+VT_CLONES void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate,
+                      double* y) {
+  if (!accumulate)
+    for (int i = 0; i < rows; ++i) y[i] = 0.0;
+  for (int j = 0; j < cols; ++j) {
+    const double s = alpha * x[j];
+    const double* aj = a + static_cast<long>(j) * rows;
+#pragma omp simd
+    for (int i = 0; i < rows; ++i) y[i] += aj[i] * s;
+  }
+}
+
+VT_CLONES void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha,
+                                 bool accumulate, double* y) {
+  for (int j = 0; j < cols; ++j) {
+    const double* aj = a + static_cast<long>(j) * rows;
+    double d = 0.0;
+#pragma omp simd reduction(+ : d)
+    for (int i = 0; i < rows; ++i) d += aj[i] * x[i];
+    y[j] = (accumulate ? y[j] : 0.0) + alpha * d;
+  }
+}
+
+VT_CLONES void kick_and_flow(int n, const double* xx, const double* xv, const double* vx, const double* vv,
+                             const double* half_kick, const double* a, double* x, double* v, double* v_pred) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double vk = v[i] + half_kick[i] * a[i];
+    const double x0 = x[i];
+    x[i] = xx[i] * x0 + xv[i] * vk;
+    v[i] = vx[i] * x0 + vv[i] * vk;
+    v_pred[i] = v[i] + half_kick[i] * a[i];
+  }
+}
+
+VT_CLONES double closing_kick(int n, const double* half_kick, const double* a, double* v) {
+  double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+  for (int i = 0; i < n; ++i) {
+    v[i] += half_kick[i] * a[i];
+    sum += a[i];
+  }
+  return sum;
+}
+
+}  // namespace valvetrain_hil::model::kernels

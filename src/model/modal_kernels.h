@@ -1,0 +1,30 @@
+// The reduced element's loops over its modes, the largest part of a real-time step: built for
+// AVX2 + FMA beside the baseline, the variant chosen by the CPU at load time (GCC function
+// multiversioning). Internal to the physics layer.
+#pragma once
+
+namespace valvetrain_hil::model::kernels {
+
+/// For the three columns b_j (m each, contiguous): dx[j] = b_j . x, dv[j] = b_j . v.
+void contact_projections(const double* b, int m, const double* x, const double* v, double* dx, double* dv);
+
+/// a = base + input * f + rate * u' - B g - C v (- w2 .* x when w2 is given): the modal
+/// accelerations, with C symmetric (m x m) and B the three contact columns.
+void modal_accelerations(int m, const double* base, const double* input, double f, const double* rate,
+                         double u_dot, const double* b, const double* g, const double* c, const double* v,
+                         const double* w2, const double* x, double* a);
+
+/// y = alpha A x (+ y when accumulate), A column-major rows x cols.
+void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate, double* y);
+/// y = alpha A^T x (+ y when accumulate), A column-major rows x cols (y has cols entries).
+void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate,
+                       double* y);
+
+/// The opening half of a step for n coordinates: v += k a; (x, v) <- flow (x, v); v_pred = v + k a,
+/// with each coordinate's flow (xx xv; vx vv) and half kick k.
+void kick_and_flow(int n, const double* xx, const double* xv, const double* vx, const double* vv,
+                   const double* half_kick, const double* a, double* x, double* v, double* v_pred);
+/// The closing half kick v += k a; returns the sum of a (not finite if any a is not).
+double closing_kick(int n, const double* half_kick, const double* a, double* v);
+
+}  // namespace valvetrain_hil::model::kernels
