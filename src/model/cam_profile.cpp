@@ -29,6 +29,11 @@ CamLift CamProfile::at(double angle) const {
   return CamLift{p.value, p.d1, p.d2, p.d3};
 }
 
+CamLift CamProfile::at(double angle, std::size_t& hint) const {
+  const SplinePoint p = spline_.evaluate(angle, hint);
+  return CamLift{p.value, p.d1, p.d2, p.d3};
+}
+
 CamProfile::Extremum CamProfile::min_lift_plus_pseudo_accel(int n_grid) const {
   Extremum e{INFINITY, 0.0};
   for (int k = 0; k < n_grid; ++k) {

@@ -59,6 +59,15 @@ VT_INLINE void accelerations(int m_dyn, const double* base, const double* input,
     for (int i = 0; i < m; ++i) a[i] = acc[i];
 }
 
+template <int M>
+VT_INLINE double dot_pair_fixed(int m_dyn, const double* a, const double* x, const double* b, const double* y) {
+  const int m = M > 0 ? M : m_dyn;
+  double s = 0.0;
+#pragma omp simd reduction(+ : s)
+  for (int i = 0; i < m; ++i) s += a[i] * x[i] + b[i] * y[i];
+  return s;
+}
+
 template <template <int> class F, int... Ms, typename... Args>
 VT_INLINE void dispatch(int m, std::integer_sequence<int, Ms...>, Args&&... args) {
   bool done = false;
@@ -76,7 +85,18 @@ struct Accelerations {
   template <typename... A>
   static VT_INLINE void run(A... a) { accelerations<M>(a...); }
 };
+template <int M>
+struct DotPair {
+  template <typename... A>
+  static VT_INLINE void run(double& out, A... a) { out = dot_pair_fixed<M>(a...); }
+};
 }  // namespace
+
+VT_CLONES double dot_pair(int m, const double* a, const double* x, const double* b, const double* y) {
+  double out = 0.0;
+  dispatch<DotPair>(m, std::make_integer_sequence<int, kFixedUpTo>(), out, m, a, x, b, y);
+  return out;
+}
 
 VT_CLONES void contact_projections(const double* b, int m, const double* x, const double* v, double* dx,
                                    double* dv) {

@@ -14,6 +14,9 @@ void modal_accelerations(int m, const double* base, const double* input, double 
                          double u_dot, const double* b, const double* g, const double* c, const double* v,
                          const double* w2, const double* x, double* a);
 
+/// a . x + b . y over m entries.
+double dot_pair(int m, const double* a, const double* x, const double* b, const double* y);
+
 /// y = alpha A x (+ y when accumulate), A column-major rows x cols.
 void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate, double* y);
 /// y = alpha A^T x (+ y when accumulate), A column-major rows x cols (y has cols entries).

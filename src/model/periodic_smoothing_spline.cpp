@@ -101,10 +101,26 @@ std::size_t PeriodicSmoothingSpline::interval_of(double xw) const {
 }
 
 SplinePoint PeriodicSmoothingSpline::evaluate(double x) const {
-  double xw = std::fmod(x - x_[0], period_);
-  if (xw < 0.0) xw += period_;
+  std::size_t hint = x_.size();  // none: binary search
+  return evaluate(x, hint);
+}
+
+SplinePoint PeriodicSmoothingSpline::evaluate(double x, std::size_t& hint) const {
+  double xw = x - x_[0];
+  if (xw < 0.0 || xw >= period_) xw -= period_ * std::floor(xw / period_);
+  if (xw >= period_) xw = 0.0;  // rounding at the top of the period
   xw += x_[0];
-  const std::size_t i = interval_of(xw);
+  const std::size_t n = x_.size();
+  std::size_t i;
+  const auto upper = [&](std::size_t k) { return k + 1 < n ? x_[k + 1] : x_[0] + period_; };
+  if (hint < n && xw >= x_[hint] && xw < upper(hint)) {
+    i = hint;
+  } else if (hint + 1 < n && xw >= x_[hint + 1] && xw < upper(hint + 1)) {
+    i = hint + 1;
+  } else {
+    i = interval_of(xw);
+  }
+  hint = i;
   const double t = xw - x_[i];
   SplinePoint p;
   p.value = a_[i] + t * (b_[i] + t * (0.5 * c_[i] + t * d_[i]));

@@ -32,6 +32,15 @@ struct ShaftPart {
   Eigen::MatrixXd residual_lagged;    // residual without its diagonal (bending) or all (torsion)
   Eigen::MatrixXd residual_at_nodes;  // nodes x cams
   Eigen::VectorXd inertia_load;       // modal load per unit input acceleration (torsion)
+  // Outputs from [modal coordinates; cam loads] in one product each: [at_nodes, +-residual_at_nodes]
+  // and [at_cams, +-residual] (the sign of the load: + forces in bending, - torques in torsion).
+  Eigen::MatrixXd nodes_out, cams_out;
+  void build_outputs(double load_sign) {
+    nodes_out.resize(at_nodes.rows(), modes + residual_at_nodes.cols());
+    nodes_out << at_nodes, load_sign * residual_at_nodes;
+    cams_out.resize(at_cams.rows(), modes + residual.cols());
+    cams_out << at_cams, load_sign * residual;
+  }
   std::vector<double> hz;
 
   /// node_dof[i]: the reduced matrices' DOF of node i, -1 where held.
@@ -84,11 +93,13 @@ struct RealtimeModel::Shaft {
   int nodes = 0;
   Eigen::VectorXd torsion_mass;  // per node (drive inertia included when compliant)
   Eigen::RowVectorXd torsion_k_row0, torsion_c_row0;
+  Eigen::RowVectorXd drive_torque_on_x, drive_torque_on_v, drive_torque_on_torque;  // prescribed drive
+  Eigen::VectorXd output_in;  // [modal coordinates; cam loads] of one part, output()'s work space
   // Forces of the last evaluation at each cam (the lagged coupling through the residual).
   Eigen::VectorXd fy, fz, torque;
   Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
-  Eigen::VectorXd ny, nz, nt, nt_rate, cy, cz, cphi;
+  Eigen::VectorXd cy, cz, cphi;
 };
 
 struct RealtimeModel::Element {
@@ -99,10 +110,12 @@ struct RealtimeModel::Element {
   double lobe_centre_rad = 0.0;
   CamTappetParameters contact;
   std::unique_ptr<ReducedElement> model;
-  // The outputs that are linear in the state, built once.
-  ReducedElement::Probe tappet_disp, valve_disp, valve_vel, pushrod_force, spring_force;
+  // The outputs that are linear in the state, built once, in this order.
+  enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
+  ReducedElement::ProbeSet probes;
   double spring_preload_N = 0.0;
   double film = 1e-6;
+  std::size_t profile_hint = 0;  // the cam profile's last interval
   // Last evaluation, for the film update and the outputs.
   ReducedElement::Forces forces;
   CamTappetResult<double> lub{};
@@ -178,10 +191,18 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.z.residual_lagged = s.z.residual;
   s.z.residual_lagged.diagonal().setZero();
   s.torsion.residual_lagged = s.torsion.residual;
+  s.y.build_outputs(1.0);
+  s.z.build_outputs(1.0);
+  s.torsion.build_outputs(-1.0);
+  // The prescribed drive's torque k_row0 . q + c_row0 . q' over the nodes, as weights on the
+  // torsion coordinates, their rates and the cam torques.
+  s.drive_torque_on_x = s.torsion_k_row0.tail(nodes - 1) * s.torsion.at_nodes.bottomRows(nodes - 1);
+  s.drive_torque_on_v = s.torsion_c_row0.tail(nodes - 1) * s.torsion.at_nodes.bottomRows(nodes - 1);
+  s.drive_torque_on_torque = -(s.torsion_k_row0.tail(nodes - 1) * s.torsion.residual_at_nodes.bottomRows(nodes - 1));
+  s.output_in = Eigen::VectorXd::Zero(std::max({s.y.nodes_out.cols(), s.z.nodes_out.cols(), s.torsion.nodes_out.cols()}));
   for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
                              &s.phi_rate, &s.cy, &s.cz, &s.cphi})
     *v = Eigen::VectorXd::Zero(nc);
-  for (Eigen::VectorXd* v : {&s.ny, &s.nz, &s.nt, &s.nt_rate}) *v = Eigen::VectorXd::Zero(nodes);
 
   // Profiles and contact parameters as the reference model's.
   std::map<std::string, int> profile_index;
@@ -209,11 +230,11 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
     el.model = std::make_unique<ReducedElement>(p, fc);
     const ReducedElement& rm = *el.model;
-    el.tappet_disp = rm.displacement(ValveTrainElement::kTappet);
-    el.valve_disp = rm.displacement(ValveTrainElement::kValveLower);
-    el.valve_vel = rm.velocity(ValveTrainElement::kValveLower);
-    el.pushrod_force = rm.connection_force(ValveTrainElement::kPushrodSpring);
-    el.spring_force = rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1);
+    el.probes = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
+                                           rm.displacement(ValveTrainElement::kValveLower),
+                                           rm.velocity(ValveTrainElement::kValveLower),
+                                           rm.connection_force(ValveTrainElement::kPushrodSpring),
+                                           rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1)});
     el.spring_preload_N = p.spring.preload_N;
     el.offset = offset;
     offset += el.model->modes();
@@ -334,7 +355,7 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
     const double wn_rate = el.cos_a * s.wy_rate[j] + el.sin_a * s.wz_rate[j];
     // Linearised: every lobe at its centre, the input at rest (the reference's modal analysis).
-    el.lift = el.profile->at(linearising_ ? s.phi[j] : drive.angle_rad + s.phi[j] - el.lobe_centre_rad);
+    el.lift = el.profile->at(linearising_ ? s.phi[j] : drive.angle_rad + s.phi[j] - el.lobe_centre_rad, el.profile_hint);
     el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + s.phi_rate[j];
     el.u = el.lift.lift_m + wn;
     el.u_dot = quasi_static_ ? 0.0 : el.lift.velocity_m_rad * el.w_local + wn_rate;
@@ -502,35 +523,31 @@ void RealtimeModel::output(Sample& out) const {
   out.cam_speed_rad_s = drive.speed_rad_s;
   // Shaft at every node: retained modes plus the dropped modes' response to this evaluation's
   // cam forces.
-  mv(s.y.at_nodes, x_.data() + s.y.offset, s.ny.data());
-  mv(s.y.residual_at_nodes, s.fy.data(), s.ny.data(), 1.0, true);
-  mv(s.z.at_nodes, x_.data() + s.z.offset, s.nz.data());
-  mv(s.z.residual_at_nodes, s.fz.data(), s.nz.data(), 1.0, true);
-  mv(s.torsion.at_nodes, x_.data() + s.torsion.offset, s.nt.data());
-  mv(s.torsion.residual_at_nodes, s.torque.data(), s.nt.data(), -1.0, true);
-  mv(s.torsion.at_nodes, v_.data() + s.torsion.offset, s.nt_rate.data());
   const int nodes = s.nodes;
   out.node_deflection_y_m.resize(static_cast<std::size_t>(nodes));
   out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes));
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
-  std::copy(s.ny.data(), s.ny.data() + nodes, out.node_deflection_y_m.begin());
-  std::copy(s.nz.data(), s.nz.data() + nodes, out.node_deflection_z_m.begin());
-  std::copy(s.nt.data(), s.nt.data() + nodes, out.node_angular_deviation_rad.begin());
-  const Eigen::VectorXd& nt = s.nt;
-  const Eigen::VectorXd& nt_rate = s.nt_rate;
+  // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
+  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
+    std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
+    std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
+    mv(p.nodes_out, s.output_in.data(), at_nodes);
+    mv(p.cams_out, s.output_in.data(), at_cams);
+  };
+  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data());
+  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data());
+  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data());
+  const double* xt = x_.data() + s.torsion.offset;
+  const double* vt = v_.data() + s.torsion.offset;
   if (prescribed_drive_) {
-    double torque = s.torsion_mass[0] * drive.accel_rad_s2;
-    for (int n = 1; n < nodes; ++n) torque += s.torsion_k_row0[n] * nt[n] + s.torsion_c_row0[n] * nt_rate[n];
-    out.drive_torque_Nm = torque;
+    out.drive_torque_Nm = s.torsion_mass[0] * drive.accel_rad_s2 +
+                          s.drive_torque_on_x.dot(Eigen::Map<const Eigen::RowVectorXd>(xt, s.torsion.modes)) +
+                          s.drive_torque_on_v.dot(Eigen::Map<const Eigen::RowVectorXd>(vt, s.torsion.modes)) +
+                          s.drive_torque_on_torque.dot(s.torque.transpose());
   } else {
-    out.drive_torque_Nm = -drive_.stiffness_Nm_rad * nt[0] - drive_.damping_Nms_rad * nt_rate[0];
+    const double rate0 = s.torsion.at_nodes.row(0).dot(Eigen::Map<const Eigen::RowVectorXd>(vt, s.torsion.modes));
+    out.drive_torque_Nm = -drive_.stiffness_Nm_rad * out.node_angular_deviation_rad[0] - drive_.damping_Nms_rad * rate0;
   }
-  mv(s.y.at_cams, x_.data() + s.y.offset, s.cy.data());
-  mv(s.y.residual, s.fy.data(), s.cy.data(), 1.0, true);
-  mv(s.z.at_cams, x_.data() + s.z.offset, s.cz.data());
-  mv(s.z.residual, s.fz.data(), s.cz.data(), 1.0, true);
-  mv(s.torsion.at_cams, x_.data() + s.torsion.offset, s.cphi.data());
-  mv(s.torsion.residual, s.torque.data(), s.cphi.data(), -1.0, true);
   const Eigen::VectorXd &cy = s.cy, &cz = s.cz, &cphi = s.cphi;
   out.elements.resize(elements_.size());
   for (std::size_t i = 0; i < elements_.size(); ++i) {
@@ -539,22 +556,21 @@ void RealtimeModel::output(Sample& out) const {
     const ReducedElement& m = *el.model;
     const double* eta = x_.data() + el.offset;
     const double* eta_dot = v_.data() + el.offset;
-    const auto measure = [&](const ReducedElement::Probe& p) {
-      return m.measure(p, eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces);
-    };
+    double probe[Element::kProbes];
+    m.measure(el.probes, eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     o.lift_kin_m = el.lift.lift_m;
-    o.tappet_disp_m = measure(el.tappet_disp);
+    o.tappet_disp_m = probe[Element::kTappetDisp];
     o.normal_force_N = el.forces.contact_N[0];
     o.friction_force_N = el.lub.friction_force;
     o.cam_torque_Nm = el.lub.cam_torque;
     o.film_thickness_m = o.normal_force_N > kFilmReportLoadFloor_N ? el.film : NAN;
     o.entraining_velocity_m_s = el.lub.entraining_velocity_m_s;
     o.contact_offset_m = el.lub.contact_offset_m;
-    o.pushrod_force_N = measure(el.pushrod_force);
-    o.spring_force_N = el.spring_preload_N + measure(el.spring_force);
+    o.pushrod_force_N = probe[Element::kPushrodForce];
+    o.spring_force_N = el.spring_preload_N + probe[Element::kSpringForce];
     o.seat_force_N = el.forces.contact_N[2];
-    o.valve_disp_m = measure(el.valve_disp);
-    o.valve_vel_m_s = measure(el.valve_vel);
+    o.valve_disp_m = probe[Element::kValveDisp];
+    o.valve_vel_m_s = probe[Element::kValveVel];
     o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot);
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];

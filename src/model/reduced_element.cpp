@@ -71,6 +71,8 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz) 
   res_const_ = b.transpose() * g_res_const_;
   res_input_ = b.transpose() * g_res_input_;
   valve_row_ = phi.row(ValveTrainElement::kValveLower).transpose();
+  valve_row_damping_ = -valve_row_.cwiseProduct(modal_damping_.diagonal());
+  valve_row_stiffness_ = valve_row_.cwiseProduct(omega2_);
 }
 
 ReducedElement::Forces ReducedElement::evaluate(const double* eta, const double* eta_dot, double u,
@@ -161,10 +163,10 @@ double ReducedElement::valve_accel(const double* eta_ddot, double u_ddot) const 
 double ReducedElement::valve_accel_from_coupling(const double* eta, const double* eta_dot,
                                                  const double* coupling, bool with_own_stiffness,
                                                  double u_ddot) const {
-  double a = valve_input_accel_ * u_ddot;
-  for (int i = 0; i < modes(); ++i)
-    a += valve_row_[i] * (coupling[i] - (with_own_stiffness ? 0.0 : omega2_[i] * eta[i]) -
-                          modal_damping_(i, i) * eta_dot[i]);
+  const int m = modes();
+  double a = valve_input_accel_ * u_ddot +
+             kernels::dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot);
+  if (!with_own_stiffness) a -= valve_row_stiffness_.dot(Eigen::Map<const Eigen::VectorXd>(eta, m));
   return a;
 }
 
@@ -213,6 +215,34 @@ double ReducedElement::measure(const Probe& p, const double* eta, const double* 
              p.on_input_force * (k_ct_ * u + c_ct_ * u_dot) + p.on_correction.dot(f.correction_N);
   for (int i = 0; i < m; ++i) v += p.on_eta[i] * eta[i] + p.on_eta_dot[i] * eta_dot[i];
   return v;
+}
+
+ReducedElement::ProbeSet ReducedElement::probe_set(const std::vector<Probe>& probes) {
+  ProbeSet s;
+  const auto k = static_cast<Eigen::Index>(probes.size());
+  const Eigen::Index m = probes.empty() ? 0 : probes[0].on_eta.size();
+  s.on_eta.resize(m, k);
+  s.on_eta_dot.resize(m, k);
+  s.scalars = Eigen::MatrixXd::Zero(k, 6);
+  s.on_correction.resize(k, 3);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Probe& p = probes[static_cast<std::size_t>(j)];
+    s.on_eta.col(j) = p.on_eta;
+    s.on_eta_dot.col(j) = p.on_eta_dot;
+    s.scalars.row(j) << p.constant, p.on_u, p.on_u_dot, p.on_u_ddot, p.on_input_force, 0.0;
+    s.on_correction.row(j) = p.on_correction.transpose();
+  }
+  return s;
+}
+
+void ReducedElement::measure(const ProbeSet& set, const double* eta, const double* eta_dot, double u,
+                             double u_dot, double u_ddot, const Forces& f, double* out) const {
+  const int m = modes(), k = set.size();
+  const double f_in = k_ct_ * u + c_ct_ * u_dot;
+  for (int j = 0; j < k; ++j)
+    out[j] = kernels::dot_pair(m, set.on_eta.col(j).data(), eta, set.on_eta_dot.col(j).data(), eta_dot) +
+             set.scalars(j, 0) + set.scalars(j, 1) * u + set.scalars(j, 2) * u_dot + set.scalars(j, 3) * u_ddot +
+              set.scalars(j, 4) * f_in + set.on_correction.row(j).dot(f.correction_N);
 }
 
 Eigen::VectorXd ReducedElement::equilibrium(double u) const {

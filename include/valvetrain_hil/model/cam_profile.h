@@ -26,6 +26,8 @@ class CamProfile {
 
   /// @param angle_from_lobe_centre_rad any angle; wrapped into the period.
   CamLift at(double angle_from_lobe_centre_rad) const;
+  /// The same with the caller's interval hint (PeriodicSmoothingSpline::evaluate).
+  CamLift at(double angle_from_lobe_centre_rad, std::size_t& hint) const;
 
   /// Smallest angle step of the table [rad]: the finest detail the profile carries.
   double table_step_rad() const { return spline_.min_step(); }

@@ -39,6 +39,10 @@ class PeriodicSmoothingSpline {
 
   /// Evaluates at any x (wrapped into the period).
   SplinePoint evaluate(double x) const;
+  /// The same, starting the interval search at `hint` (the interval of the caller's previous
+  /// point, updated): a caller that moves along the curve finds its interval in one or two
+  /// comparisons instead of a binary search (the real-time model, every step).
+  SplinePoint evaluate(double x, std::size_t& hint) const;
 
   /// RMS of y_i - f(x_i): how far smoothing moved the curve from the table.
   double residual_rms() const { return residual_rms_; }

@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 
 #include <functional>
+#include <vector>
 #include <type_traits>
 
 namespace valvetrain_hil::model {
@@ -38,6 +39,15 @@ struct ReducedElementProbe {
   double constant = 0.0, on_u = 0.0, on_u_dot = 0.0, on_u_ddot = 0.0;
   double on_input_force = 0.0;  ///< times the closed cam spring's force k u + c u'
   Eigen::Vector3d on_correction = Eigen::Vector3d::Zero();
+};
+
+/// Several probes evaluated together: their modal weights as the columns of two matrices, so
+/// an output of all of them is two small matrix products.
+struct ReducedElementProbeSet {
+  Eigen::MatrixXd on_eta, on_eta_dot;  ///< modes x probes
+  Eigen::MatrixXd scalars;             ///< probes x 6: constant, u, u', u'', input force, -
+  Eigen::MatrixXd on_correction;       ///< probes x 3
+  int size() const { return static_cast<int>(on_eta.cols()); }
 };
 
 class ReducedElement {
@@ -110,6 +120,11 @@ class ReducedElement {
   /// A probe's value for the state and input of an evaluation that returned f.
   double measure(const Probe& p, const double* eta, const double* eta_dot, double u, double u_dot,
                  double u_ddot, const Forces& f) const;
+  using ProbeSet = ReducedElementProbeSet;
+  static ProbeSet probe_set(const std::vector<Probe>& probes);
+  /// Every probe of the set into out[0 .. size) (allocation-free).
+  void measure(const ProbeSet& set, const double* eta, const double* eta_dot, double u, double u_dot,
+               double u_ddot, const Forces& f, double* out) const;
   /// Modal state of the static equilibrium at lift u (valve closed or open).
   Eigen::VectorXd equilibrium(double u) const;
 
@@ -143,6 +158,7 @@ class ReducedElement {
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
   ModalVector valve_row_;
+  ModalVector valve_row_damping_, valve_row_stiffness_;  // -row .* c_ii, row .* w_i^2
 };
 
 }  // namespace valvetrain_hil::model
