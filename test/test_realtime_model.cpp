@@ -204,3 +204,28 @@ TEST(RealtimeModel, OilTemperatureMovesTheFilmAsTheViscosityLawSays) {
   EXPECT_LT(expected, 0.9);  // the change is large enough to see
   EXPECT_NEAR(ratio / expected, 1.0, 0.03);
 }
+
+TEST(RealtimeModel, AnElementAloneOnItsFlankStartsInEquilibriumAndStaysBounded) {
+  // Ex.2 is lifting at t = 0: the quasi-static start must balance (drive torque = the cam's
+  // torque, as in the reference), and the run must stay near the reference's torsion (it blew
+  // up within two steps while a cam's own torsional residual was lagged).
+  const auto e = engine();
+  const double w = 700 * M_PI / 30;
+  auto run = [&](runtime::ModelKind kind, double& torque0, double& peak_phi) {
+    auto sim = runtime::make_simulation(kind, e, {"Ex.2"}, SpeedProfile::constant(w, 0.0), solver::Settings());
+    Sample s;
+    peak_phi = 0.0;
+    for (int k = 0; k <= 400; ++k) {
+      sim->sample_at(k / 20000.0, s);
+      if (k == 0) torque0 = s.drive_torque_Nm;
+      peak_phi = std::max(peak_phi, std::abs(s.elements[0].angular_deviation_rad));
+    }
+  };
+  double tq_rt, phi_rt, tq_ref, phi_ref;
+  run(runtime::ModelKind::Realtime, tq_rt, phi_rt);
+  run(runtime::ModelKind::Reference, tq_ref, phi_ref);
+  std::printf("Ex.2 at t = 0: drive torque %.3f N m (reference %.3f); peak angular deviation over 20 ms %.3e rad "
+              "(reference %.3e)\n", tq_rt, tq_ref, phi_rt, phi_ref);
+  EXPECT_NEAR(tq_rt / tq_ref, 1.0, 0.02);
+  EXPECT_NEAR(phi_rt / phi_ref, 1.0, 0.05);
+}

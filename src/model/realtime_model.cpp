@@ -29,7 +29,7 @@ struct ShaftPart {
   Eigen::MatrixXd damping_coupling;   // the same without its diagonal
   Eigen::VectorXd omega2;
   Eigen::MatrixXd residual;           // cams x cams [m/N] or [rad/(N m)]
-  Eigen::MatrixXd residual_lagged;    // residual without its diagonal (bending) or all (torsion)
+  Eigen::MatrixXd residual_lagged;    // residual without its diagonal: the other cams' lagged share
   Eigen::MatrixXd residual_at_nodes;  // nodes x cams
   Eigen::VectorXd inertia_load;       // modal load per unit input acceleration (torsion)
   // Outputs from [modal coordinates; cam loads] in one product each: [at_nodes, +-residual_at_nodes]
@@ -190,7 +190,12 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.y.residual_lagged.diagonal().setZero();
   s.z.residual_lagged = s.z.residual;
   s.z.residual_lagged.diagonal().setZero();
+  // Not a cam's own torsional residual either: lagged, it is an explicit feedback of gain
+  // R dtau/dphi (the cam torque's change with the cam's angle through the lift), which exceeds
+  // 1 for Ex.2 alone on its flank (R = 1.7e-6 rad/(N m)): the static start diverged and the run
+  // blew up within two steps (measured). The outputs keep it (cphi, node deviations).
   s.torsion.residual_lagged = s.torsion.residual;
+  s.torsion.residual_lagged.diagonal().setZero();
   s.y.build_outputs(1.0);
   s.z.build_outputs(1.0);
   s.torsion.build_outputs(-1.0);
