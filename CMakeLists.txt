@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(valvetrain_hil VERSION 0.1.0 LANGUAGES CXX)
+project(valvetrain_hil VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layers (DESIGN.md): model <- config, output, analysis <- ros glue <- executables. Only the ROS
 # glue and the executables see ROS headers.
@@ -24,7 +24,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
+  LIBRARIES vt_model vt_config vt_solver vt_can vt_runtime vt_output vt_analysis vt_ros
   CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs rosgraph_msgs diagnostic_updater message_runtime
   DEPENDS EIGEN3 YAML_CPP)
 
@@ -73,10 +73,27 @@ target_link_libraries(vt_solver PUBLIC vt_model
           SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared)
 
 # --- runtime: model runs independent of ROS ----------------------------------------------
+# --- CAN: the frames' C code is generated from the DBC by cantools (pinned in .venv) -------
+if(NOT VT_PYTHON)
+  set(VT_PYTHON ${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python)
+endif()
+set(VT_CAN_GENERATED ${CMAKE_BINARY_DIR}/generated/can)
+add_custom_command(
+  OUTPUT ${VT_CAN_GENERATED}/valvetrain_hil.c ${VT_CAN_GENERATED}/valvetrain_hil.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VT_CAN_GENERATED}
+  COMMAND ${VT_PYTHON} -m cantools generate_c_source --use-round --database-name valvetrain_hil
+          -o ${VT_CAN_GENERATED} ${CMAKE_CURRENT_SOURCE_DIR}/config/valvetrain_hil.dbc
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/valvetrain_hil.dbc
+  COMMENT "cantools: C code of the frames in config/valvetrain_hil.dbc")
+add_library(vt_can src/can/in_memory_bus.cpp ${VT_CAN_GENERATED}/valvetrain_hil.c)
+target_include_directories(vt_can PUBLIC include PRIVATE ${VT_CAN_GENERATED})
+target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED}>)
+
 find_package(Threads REQUIRED)
-add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp)
+add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp
+  src/runtime/can_frames.cpp)
 target_include_directories(vt_runtime PUBLIC include)
-target_link_libraries(vt_runtime PUBLIC vt_model vt_solver Threads::Threads)
+target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threads)
 
 # --- analysis ---------------------------------------------------------------------------
 add_library(vt_analysis src/analysis/run_summary.cpp)
@@ -109,7 +126,7 @@ add_dependencies(simulator_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
-  src/cli/engine_arguments.cpp)
+  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp)
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 
@@ -159,6 +176,8 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/rostest/simulator_node.test DEPENDENCIES simulator_node valvetrain)
   add_rostest(test/rostest/simulator_fast.test DEPENDENCIES simulator_node)
+  catkin_add_gtest(test_can_frames test/test_can_frames.cpp)
+  target_link_libraries(test_can_frames vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)
   target_link_libraries(test_paced_simulation vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")

@@ -8,6 +8,8 @@
 #include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/ros/bag_sink.h"
 
+#include "candump_sink.h"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -27,8 +29,9 @@ const char* kHelp =
     "  --speed-profile F.csv  instead of --cam-rpm: columns time_s, cam_speed_rad_s\n"
     "                         (piecewise linear, held outside the table)\n"
     "  --duration S           simulated time [s]\n"
-    "  --out FILE             FILE.bag (topics of the simulator node) or FILE.csv (one row\n"
-    "                         per sample); repeat for both\n"
+    "  --out FILE             FILE.bag (topics of the simulator node), FILE.csv (one row\n"
+    "                         per sample) or FILE.candump (the bench bus frames of\n"
+    "                         config/valvetrain_hil.dbc, candump -l format); repeat\n"
     "  --sample-rate HZ       internal sample grid (default 20000)\n"
     "  --state-rate HZ        bag state topics and accelerometer batch rate (default 1000;\n"
     "                         must divide the sample rate)\n"
@@ -123,8 +126,8 @@ int run_simulate(const std::vector<std::string>& argv) {
   const auto outs = args.values("--out");
   if (outs.empty()) throw UsageError("--out FILE.bag or FILE.csv is required");
   for (const auto& o : outs)
-    if (!ends_with(o, ".bag") && !ends_with(o, ".csv"))
-      throw UsageError("--out '" + o + "': expected a name ending in .bag or .csv");
+    if (!ends_with(o, ".bag") && !ends_with(o, ".csv") && !ends_with(o, ".candump"))
+      throw UsageError("--out '" + o + "': expected a name ending in .bag, .csv or .candump");
 
   const std::string path = args.positional()[0];
   const auto maybe_loaded = load_engine_reporting(path);
@@ -166,6 +169,8 @@ int run_simulate(const std::vector<std::string>& argv) {
   for (const auto& o : outs) {
     if (ends_with(o, ".bag"))
       sinks.push_back(std::make_unique<ros_glue::BagSink>(o, ns, static_cast<int>(std::round(ratio))));
+    else if (ends_with(o, ".candump"))
+      sinks.push_back(std::make_unique<CandumpSink>(o));
     else
       sinks.push_back(std::make_unique<output::CsvSink>(o));
   }

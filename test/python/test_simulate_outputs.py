@@ -192,4 +192,4 @@ def test_unknown_element_and_bad_output_name(tmp_path):
     assert p.returncode == 2 and "In.9" in p.stderr
     p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 700, "--duration", 0.01,
                        "--out", tmp_path / "x.txt")
-    assert p.returncode == 2 and ".bag or .csv" in p.stderr
+    assert p.returncode == 2 and ".bag, .csv or .candump" in p.stderr
