@@ -70,7 +70,8 @@ add_library(vt_solver src/solver/integrator.cpp)
 target_include_directories(vt_solver PUBLIC include)
 target_link_libraries(vt_solver PUBLIC vt_model
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::sunlinsolklu_shared
-          SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared)
+          SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared
+          SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
 
 # --- runtime: model runs independent of ROS ----------------------------------------------
 # --- CAN: the frames' C code is generated from the DBC by cantools (pinned in .venv) -------

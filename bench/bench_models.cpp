@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <vector>
 
 using namespace valvetrain_hil;
 
@@ -21,21 +22,38 @@ namespace {
 struct Measured {
   double wall_s = 0, simulated_s = 0;
   solver::Statistics stats;
+  std::vector<double> normal_forces;  ///< every element's, every sample (for the error)
 };
 
 Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const std::vector<std::string>& active,
-             double duration) {
+             double duration, solver::Settings settings = solver::Settings()) {
   const auto speed = model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0);
-  auto sim = runtime::make_simulation(kind, e, active, speed, solver::Settings());
+  auto sim = runtime::make_simulation(kind, e, active, speed, settings);
   model::Sample s;
   const int n = static_cast<int>(std::lround(duration * 20000));
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 1; k <= n; ++k) sim->sample_at(k / 20000.0, s);
   Measured m;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 1; k <= n; ++k) {
+    sim->sample_at(k / 20000.0, s);
+    if (k <= 20)  // the first millisecond: what the error is measured over
+      for (const auto& el : s.elements) m.normal_forces.push_back(el.normal_force_N);
+  }
   m.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   m.simulated_s = duration;
   m.stats = sim->statistics();
   return m;
+}
+
+/// RMS difference of the normal forces over the first millisecond against a tight run,
+/// relative to the tight run's largest force.
+double force_error(const Measured& m, const Measured& tight) {
+  double d2 = 0, peak = 0;
+  const std::size_t n = std::min(m.normal_forces.size(), tight.normal_forces.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    d2 += std::pow(m.normal_forces[i] - tight.normal_forces[i], 2);
+    peak = std::max(peak, std::abs(tight.normal_forces[i]));
+  }
+  return n ? std::sqrt(d2 / static_cast<double>(n)) / peak : 0.0;
 }
 
 nlohmann::json to_json(const Measured& m) {
@@ -54,13 +72,30 @@ int main(int argc, char** argv) {
   const model::RealtimeModel probe(engine, all_elements, model::SpeedProfile::constant(1.0));
   out["scenario"] = {{"config", config}, {"elements", all_elements}, {"cam_rpm", 1100}, {"sample_rate_hz", 20000}};
   std::printf("%-10s %10s %10s %12s %14s\n", "model", "simulated", "RTF", "steps/s", "RHS evals/s");
+  std::fflush(stdout);
   const Measured rt = run(runtime::ModelKind::Realtime, engine, all_elements, 1.0);
   const Measured ref = run(runtime::ModelKind::Reference, engine, all_elements, 0.01);
-  for (const auto& [name, m] : {std::pair<const char*, const Measured&>{"realtime", rt}, {"reference", ref}}) {
-    std::printf("%-10s %9.3gs %10.3g %12.3g %14.3g\n", name, m.simulated_s, m.simulated_s / m.wall_s,
-                m.stats.steps / m.simulated_s, m.stats.rhs_evaluations / m.simulated_s);
+  // The set-up a first user would write: dense matrix, difference-quotient Jacobian, same
+  // tolerance (a millisecond: it runs at about 1/25000 of real time).
+  solver::Settings naive_settings;
+  naive_settings.method = solver::Method::CvodeBdfDenseDq;
+  const Measured naive = run(runtime::ModelKind::Reference, engine, all_elements, 0.001, naive_settings);
+  solver::Settings tight_settings;
+  tight_settings.relative_tolerance = 1e-9;
+  const Measured tight = run(runtime::ModelKind::Reference, engine, all_elements, 0.001, tight_settings);
+  for (const auto& [name, m] : {std::pair<const char*, const Measured&>{"realtime", rt}, {"reference", ref},
+                                {"naive", naive}}) {
+    std::printf("%-10s %9.3gs %10.3g %12.3g %14.3g   error %.2e\n", name, m.simulated_s, m.simulated_s / m.wall_s,
+                m.stats.steps / m.simulated_s, m.stats.rhs_evaluations / m.simulated_s, force_error(m, tight));
     out[name] = to_json(m);
+    out[name]["error_vs_tight_reference"] = force_error(m, tight);
   }
+  out["error_definition"] = "RMS of every element's normal force over the first 1 ms against the reference model "
+                            "at rtol 1e-9, relative to its largest force";
+  out["naive"]["integrator"] = "cvode-bdf-dense-dq";
+  out["naive"]["relative_tolerance"] = 1e-6;
+  out["reference_over_naive"] = (ref.simulated_s / ref.wall_s) / (naive.simulated_s / naive.wall_s);
+  std::printf("reference set-up: %.0fx the naive one at the same tolerance\n", out["reference_over_naive"].get<double>());
   out["realtime"]["cutoff_hz"] = model::RealtimeModelOptions().cutoff_hz;
   out["realtime"]["step_s"] = probe.step_s();
   out["realtime"]["modal_coordinates"] = probe.retained().coordinates;

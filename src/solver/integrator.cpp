@@ -4,7 +4,9 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
@@ -31,7 +33,8 @@ Method method_from_name(const std::string& n) {
   if (n == "cvode-bdf") return Method::CvodeBdf;
   if (n == "cvode-adams") return Method::CvodeAdams;
   if (n == "erk-fixed") return Method::ErkFixed;
-  throw std::invalid_argument("integrator '" + n + "' is not one of: cvode-bdf, cvode-adams, erk-fixed");
+  if (n == "cvode-bdf-dense-dq") return Method::CvodeBdfDenseDq;
+  throw std::invalid_argument("integrator '" + n + "' is not one of: cvode-bdf, cvode-adams, erk-fixed, cvode-bdf-dense-dq");
 }
 
 const char* method_name(Method m) {
@@ -39,6 +42,7 @@ const char* method_name(Method m) {
     case Method::CvodeBdf: return "cvode-bdf";
     case Method::CvodeAdams: return "cvode-adams";
     case Method::ErkFixed: return "erk-fixed";
+    case Method::CvodeBdfDenseDq: return "cvode-bdf-dense-dq";
   }
   return "?";
 }
@@ -147,7 +151,7 @@ Integrator::Integrator(model::OdeSystem& system, double t0, const std::vector<do
     check(ERKStepSetMaxNumSteps(m.erk, s.max_steps_per_output), "ERKStepSetMaxNumSteps");
     return;
   }
-  m.cvode = CVodeCreate(s.method == Method::CvodeBdf ? CV_BDF : CV_ADAMS, m.ctx);
+  m.cvode = CVodeCreate(s.method == Method::CvodeAdams ? CV_ADAMS : CV_BDF, m.ctx);
   if (!m.cvode) throw std::runtime_error("CVodeCreate failed");
   check(CVodeSetErrHandlerFn(m.cvode, &Impl::error_handler, &m), "CVodeSetErrHandlerFn");
   check(CVodeInit(m.cvode, &Impl::rhs, t0, m.y), "CVodeInit");
@@ -158,12 +162,19 @@ Integrator::Integrator(model::OdeSystem& system, double t0, const std::vector<do
   check(CVodeSVtolerances(m.cvode, s.relative_tolerance, m.abstol), "CVodeSVtolerances");
   check(CVodeSetMaxNumSteps(m.cvode, s.max_steps_per_output), "CVodeSetMaxNumSteps");
   if (system.max_step_s() > 0.0) check(CVodeSetMaxStep(m.cvode, system.max_step_s()), "CVodeSetMaxStep");
-  const auto nnz = static_cast<sunindextype>(system.jacobian_row_indices().size());
-  m.jac = SUNSparseMatrix(m.n, m.n, nnz, CSC_MAT, m.ctx);
-  m.ls = SUNLinSol_KLU(m.y, m.jac, m.ctx);
-  if (!m.jac || !m.ls) throw std::runtime_error("KLU linear solver set-up failed");
-  check(CVodeSetLinearSolver(m.cvode, m.ls, m.jac), "CVodeSetLinearSolver");
-  check(CVodeSetJacFn(m.cvode, &Impl::jacobian), "CVodeSetJacFn");
+  if (s.method == Method::CvodeBdfDenseDq) {
+    m.jac = SUNDenseMatrix(m.n, m.n, m.ctx);
+    m.ls = SUNLinSol_Dense(m.y, m.jac, m.ctx);
+    if (!m.jac || !m.ls) throw std::runtime_error("dense linear solver set-up failed");
+    check(CVodeSetLinearSolver(m.cvode, m.ls, m.jac), "CVodeSetLinearSolver");  // no Jacobian: difference quotients
+  } else {
+    const auto nnz = static_cast<sunindextype>(system.jacobian_row_indices().size());
+    m.jac = SUNSparseMatrix(m.n, m.n, nnz, CSC_MAT, m.ctx);
+    m.ls = SUNLinSol_KLU(m.y, m.jac, m.ctx);
+    if (!m.jac || !m.ls) throw std::runtime_error("KLU linear solver set-up failed");
+    check(CVodeSetLinearSolver(m.cvode, m.ls, m.jac), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(m.cvode, &Impl::jacobian), "CVodeSetJacFn");
+  }
   if (system.root_count() > 0) {
     check(CVodeRootInit(m.cvode, system.root_count(), &Impl::root), "CVodeRootInit");
     // A located event is a kink of the right-hand side: restart there at order 1.

@@ -13,9 +13,13 @@
 
 namespace valvetrain_hil::solver {
 
-enum class Method { CvodeBdf, CvodeAdams, ErkFixed };
+/// CvodeBdfDenseDq: BDF with a dense matrix and CVODE's difference-quotient Jacobian, the
+/// set-up a first user would write (make bench compares it with ours: sparse analytic
+/// Jacobian, KLU).
+enum class Method { CvodeBdf, CvodeAdams, ErkFixed, CvodeBdfDenseDq };
 
-/// "cvode-bdf", "cvode-adams", "erk-fixed"; throws std::invalid_argument naming the choices.
+/// "cvode-bdf", "cvode-adams", "erk-fixed", "cvode-bdf-dense-dq"; throws std::invalid_argument
+/// naming the choices.
 Method method_from_name(const std::string& name);
 const char* method_name(Method m);
 
