@@ -50,13 +50,17 @@ test: build
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
 bench: build
-	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_rt_node -j$(JOBS) -- --no-print-directory
+	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node -j$(JOBS) -- --no-print-directory
 	@mkdir -p bench
 	@echo "the two models side by side (default engine, eight elements, 1100 r/min):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_models config/engine_4cyl_diesel.yaml bench/results.json
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reference config/engine_4cyl_diesel.yaml bench/results.json 0.01
 	@echo "reduced element alone against the reference, In.2 at 700 r/min, rigid shaft, RK4:"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reduced_element config/engine_4cyl_diesel.yaml
+	@echo "real-time model against its cut-off:"
+	@$(BUILD)/devel/lib/valvetrain_hil/bench_cutoff config/engine_4cyl_diesel.yaml bench/results.json
+	@/usr/bin/python3 scripts/plot_work_precision.py bench/results.json bench/work_precision.png
+	@/usr/bin/python3 scripts/plot_cutoff_spectrum.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/realtime_cutoff_spectrum.png
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_rt_node config/engine_4cyl_diesel.yaml bench/results.json 60
 
 clean:
