@@ -86,7 +86,7 @@ add_custom_command(
           -o ${VT_CAN_GENERATED} ${CMAKE_CURRENT_SOURCE_DIR}/config/valvetrain_hil.dbc
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/valvetrain_hil.dbc
   COMMENT "cantools: C code of the frames in config/valvetrain_hil.dbc")
-add_library(vt_can src/can/in_memory_bus.cpp ${VT_CAN_GENERATED}/valvetrain_hil.c)
+add_library(vt_can src/can/in_memory_bus.cpp src/can/socketcan_bus.cpp ${VT_CAN_GENERATED}/valvetrain_hil.c)
 target_include_directories(vt_can PUBLIC include PRIVATE ${VT_CAN_GENERATED})
 target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED}>)
 
@@ -179,6 +179,8 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/rostest/simulator_node.test DEPENDENCIES simulator_node valvetrain)
   add_rostest(test/rostest/simulator_fast.test DEPENDENCIES simulator_node)
+  catkin_add_gtest(test_bench_interface test/test_bench_interface.cpp)
+  target_link_libraries(test_bench_interface vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_can_frames test/test_can_frames.cpp)
   target_link_libraries(test_can_frames vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)

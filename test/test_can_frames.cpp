@@ -194,3 +194,21 @@ TEST(Decimator, PassesTheBandAndStopsWhatWouldFold) {
   EXPECT_EQ(n, 50);
   EXPECT_NEAR(out, 1.0, 1e-12);  // unit gain at DC
 }
+
+#include "valvetrain_hil/can/socketcan_bus.h"
+
+TEST(SocketCanBus, AnInterfaceThatCannotBeOpenedIsNamedWithTheReason) {
+  // This machine's kernel has no CAN support, and no interface of this name exists anywhere:
+  // the error names the interface and the reason (the SocketCAN path itself runs in the VM).
+  try {
+    can::SocketCanBus bus("vtnosuch0");
+    FAIL() << "opened";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("vtnosuch0"), std::string::npos) << what;
+    EXPECT_TRUE(what.find("no CAN support") != std::string::npos || what.find("no such interface") != std::string::npos)
+        << what;
+  }
+  EXPECT_THROW(can::SocketCanBus("a_name_far_too_long_for_linux"), std::invalid_argument);
+  EXPECT_THROW(can::SocketCanBus(""), std::invalid_argument);
+}

@@ -228,7 +228,11 @@ class SimulatorNode {
       r.message = "speed_rad_s must be finite";
       return true;
     }
-    speed_->command(runtime::SpeedSource::Service, q.speed_rad_s);
+    if (!speed_->command(runtime::SpeedSource::Service, q.speed_rad_s)) {
+      r.success = false;
+      r.message = "refused: the bench speed over CAN is in force";
+      return true;
+    }
     r.success = loop_->status().live_speed;
     r.message = r.success ? "ramping to " + std::to_string(q.speed_rad_s) + " rad/s"
                           : "this model cannot take a live speed (reference model)";

@@ -60,8 +60,11 @@ CanFrameEncoder::CanFrameEncoder(const model::OutputLayout& layout) {
   accel_.resize(layout.element_names.size());
 }
 
-can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s) {
+can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s) { return cam_state(s, s.drive_torque_Nm, true); }
+
+can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s, double drive_torque_Nm, bool torque_valid) {
   valvetrain_hil_vt_cam_state_t m{};
+  m.drive_torque_valid = torque_valid ? 1 : 0;
   m.alive_counter = cam_counter_;
   cam_counter_ = static_cast<std::uint8_t>((cam_counter_ + 1) & 0x0F);
   double deg = s.cam_angle_rad * 180.0 / M_PI;
@@ -69,7 +72,7 @@ can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s) {
   if (deg >= 360.0 || deg < 0.0) deg = 0.0;  // [0, 360) after rounding
   m.cam_angle = valvetrain_hil_vt_cam_state_cam_angle_encode(deg);
   m.cam_speed = valvetrain_hil_vt_cam_state_cam_speed_encode(saturated<std::int16_t>(s.cam_speed_rad_s, 0.01));
-  m.drive_torque = valvetrain_hil_vt_cam_state_drive_torque_encode(saturated<std::int16_t>(s.drive_torque_Nm, 0.01));
+  m.drive_torque = valvetrain_hil_vt_cam_state_drive_torque_encode(saturated<std::int16_t>(drive_torque_Nm, 0.01));
   const double wrapped = std::fmod(std::round(s.time_s * 1e6), 4294967296.0);
   m.model_time = static_cast<std::uint32_t>(wrapped);
   can::CanFrame f = frame(VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID, VALVETRAIN_HIL_VT_CAM_STATE_LENGTH);

@@ -34,7 +34,10 @@ class CanFrameEncoder {
   /// @throws std::invalid_argument for an element the DBC has no frame for
   explicit CanFrameEncoder(const model::OutputLayout& layout);
 
+  /// With the model's drive torque as it is (a log of the run)...
   can::CanFrame cam_state(const model::Sample& s);
+  /// ... or with the torque for the bench drive and its valid flag (SafeTorque).
+  can::CanFrame cam_state(const model::Sample& s, double drive_torque_Nm, bool torque_valid);
   can::CanFrame contact(const model::Sample& s, std::size_t element) const;
   can::CanFrame status(const CanStatus& st);
   /// Adds one 10 kHz accelerometer sample of `element` (index on the 10 kHz grid); true when a

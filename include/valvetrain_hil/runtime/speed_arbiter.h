@@ -23,14 +23,31 @@ class SpeedArbiter {
  public:
   explicit SpeedArbiter(double start_speed_rad_s) { command(SpeedSource::Parameter, start_speed_rad_s); }
 
-  void command(SpeedSource source, double speed_rad_s) {
+  /// While set, only commands from `source` take effect (the bench speed over CAN while it is
+  /// fresh); the others are refused and counted. Clear it with set_priority(false).
+  void set_priority(bool on, SpeedSource source = SpeedSource::Can) {
     std::lock_guard<std::mutex> lock(producers_);
+    priority_on_ = on;
+    priority_ = source;
+  }
+  /// False when a priority source holds the command (the command was not taken).
+  bool command(SpeedSource source, double speed_rad_s) {
+    std::lock_guard<std::mutex> lock(producers_);
+    if (priority_on_ && source != priority_) {
+      ++refused_;
+      return false;
+    }
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);  // odd: writing
     std::atomic_thread_fence(std::memory_order_release);
     speed_.store(speed_rad_s, std::memory_order_relaxed);
     source_.store(static_cast<std::uint8_t>(source), std::memory_order_relaxed);
     seq_.store(s + 2, std::memory_order_release);
+    return true;
+  }
+  std::uint64_t refused() const {
+    std::lock_guard<std::mutex> lock(producers_);
+    return refused_;
   }
 
   /// The command in force (lock-free, wait-free unless a producer is mid-write).
@@ -50,7 +67,10 @@ class SpeedArbiter {
   }
 
  private:
-  std::mutex producers_;
+  mutable std::mutex producers_;
+  bool priority_on_ = false;
+  SpeedSource priority_ = SpeedSource::Can;
+  std::uint64_t refused_ = 0;
   std::atomic<std::uint64_t> seq_{0};
   std::atomic<double> speed_{0.0};
   std::atomic<std::uint8_t> source_{0};
