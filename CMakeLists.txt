@@ -92,7 +92,7 @@ target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED
 
 find_package(Threads REQUIRED)
 add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp
-  src/runtime/can_frames.cpp)
+  src/runtime/can_frames.cpp src/runtime/can_bridge.cpp)
 target_include_directories(vt_runtime PUBLIC include)
 target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threads)
 
@@ -181,6 +181,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/simulator_fast.test DEPENDENCIES simulator_node)
   catkin_add_gtest(test_bench_interface test/test_bench_interface.cpp)
   target_link_libraries(test_bench_interface vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_can_bridge test/test_can_bridge.cpp)
+  target_link_libraries(test_can_bridge vt_config vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_can_bridge PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_can_frames test/test_can_frames.cpp)
   target_link_libraries(test_can_frames vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)

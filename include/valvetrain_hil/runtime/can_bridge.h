@@ -1,0 +1,65 @@
+// The simulator on a CAN bus, without ROS: the consumer of the paced loop's samples that turns
+// them into the frames of config/valvetrain_hil.dbc at their cycle times (cam state with the
+// safe drive torque 1 kHz, contacts 200 Hz, accelerometers 10 kHz after the anti-alias
+// decimator, status 10 Hz), and the receiver of the bench's frames (speed with its watchdog and
+// priority, run/pause/reset commands). Back-pressure is counted, never fatal; a bus that is down
+// is counted and retried by the transport. Drives both the CAN entry point (`valvetrain run
+// --can`) and, later, the node's CAN side.
+#pragma once
+
+#include "valvetrain_hil/can/can_bus.h"
+#include "valvetrain_hil/runtime/bench_speed_input.h"
+#include "valvetrain_hil/runtime/can_frames.h"
+#include "valvetrain_hil/runtime/decimator.h"
+#include "valvetrain_hil/runtime/paced_simulation.h"
+#include "valvetrain_hil/runtime/safe_torque.h"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace valvetrain_hil::runtime {
+
+struct CanBridgeOptions {
+  BenchSpeedOptions bench_speed;
+  SafeTorqueOptions torque;
+  bool require_bench_speed = false;  ///< torque valid only while the bench speed is fresh
+};
+
+class CanBridge {
+ public:
+  struct Counts {
+    std::uint64_t sent = 0, backpressure = 0, bus_down = 0, received = 0, error_frames = 0, commands = 0;
+  };
+  /// @param log called with every frame sent and received (a candump log), may be empty
+  CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions options,
+            std::function<void(const can::CanFrame&, bool sent)> log = {});
+
+  /// Drains the loop's ring into frames and handles what the bus received; call it often (a
+  /// consumer thread, every 0.5 ms). `now_s`: CLOCK_REALTIME, the clock of the receive stamps.
+  void poll(double now_s);
+
+  const Counts& counts() const { return counts_; }
+  const BenchSpeedInput& bench_speed() const { return bench_; }
+  bool degraded() const { return can_degraded_; }
+
+ private:
+  void send(const can::CanFrame& f);
+  void receive(double now_s);
+  PacedSimulation& loop_;
+  SpeedArbiter& speed_;
+  can::CanBus& bus_;
+  CanBridgeOptions options_;
+  std::function<void(const can::CanFrame&, bool)> log_;
+  CanFrameEncoder encoder_;
+  std::vector<Decimator> decimators_;
+  SafeTorque torque_;
+  BenchSpeedInput bench_;
+  BenchFrameDecoder command_decoder_;
+  Counts counts_;
+  int per_cam_state_ = 20, per_contact_ = 100, per_status_ = 2000, per_accel_ = 2;
+  bool can_degraded_ = false;
+  BenchSpeedInput::State last_bench_state_ = BenchSpeedInput::State::NeverSeen;
+};
+
+}  // namespace valvetrain_hil::runtime

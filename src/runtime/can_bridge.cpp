@@ -1,0 +1,114 @@
+#include "valvetrain_hil/runtime/can_bridge.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace valvetrain_hil::runtime {
+
+namespace {
+int samples_per(double sample_rate, double rate_hz) {
+  const double n = sample_rate / rate_hz;
+  if (n < 1.0 || std::abs(n - std::round(n)) > 1e-9)
+    throw std::invalid_argument("the CAN frames need a sample rate that is a multiple of " + std::to_string(rate_hz) + " Hz");
+  return static_cast<int>(std::lround(n));
+}
+}  // namespace
+
+CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions o,
+                     std::function<void(const can::CanFrame&, bool)> log)
+    : loop_(loop), speed_(speed), bus_(bus), options_(o), log_(std::move(log)), encoder_(loop.layout()),
+      torque_(o.torque, 1000.0), bench_(o.bench_speed) {
+  const double fs = loop.options().sample_rate_hz;
+  per_cam_state_ = samples_per(fs, 1000.0);
+  per_contact_ = samples_per(fs, 200.0);
+  per_status_ = samples_per(fs, 10.0);
+  per_accel_ = samples_per(fs, 10000.0);
+  decimators_.assign(loop.layout().element_names.size(), Decimator(per_accel_));
+}
+
+void CanBridge::send(const can::CanFrame& f) {
+  switch (bus_.send(f)) {
+    case can::SendResult::Sent:
+      ++counts_.sent;
+      if (log_) log_(f, true);
+      break;
+    case can::SendResult::Backpressure: ++counts_.backpressure; break;
+    case can::SendResult::Down: ++counts_.bus_down; break;
+  }
+}
+
+void CanBridge::receive(double now_s) {
+  can::CanFrame f;
+  while (bus_.receive(f)) {
+    ++counts_.received;
+    if (log_) log_(f, false);
+    if (f.error_frame) {
+      ++counts_.error_frames;
+      continue;
+    }
+    if (BenchFrameDecoder::is_speed(f)) {
+      bench_.on_frame(f);
+      if (bench_.state() == BenchSpeedInput::State::Fresh) speed_.command(SpeedSource::Can, bench_.cam_speed_rad_s());
+    }
+    BenchCommand c;
+    if (BenchFrameDecoder::is_command(f) && command_decoder_.command(f, c) == RxVerdict::Ok) {
+      ++counts_.commands;
+      if (c == BenchCommand::Run) loop_.set_mode(RunMode::Realtime);
+      if (c == BenchCommand::Pause) loop_.set_mode(RunMode::Paused);
+      if (c == BenchCommand::Reset) loop_.reset();
+    }
+  }
+  // Priority and the watchdog: the bench speed holds the command while it is fresh.
+  const BenchSpeedInput::State st = bench_.poll(now_s);
+  if (st != last_bench_state_) {
+    speed_.set_priority(st == BenchSpeedInput::State::Fresh, SpeedSource::Can);
+    if (st == BenchSpeedInput::State::Lost) {
+      if (bench_.options().fallback == BenchSpeedFallback::Stop)
+        loop_.set_mode(RunMode::Paused);
+      else
+        speed_.command(SpeedSource::Can, bench_.fallback_speed_rad_s());
+    }
+    last_bench_state_ = st;
+  }
+  can_degraded_ = st == BenchSpeedInput::State::Lost;
+}
+
+void CanBridge::poll(double now_s) {
+  receive(now_s);
+  auto& ring = loop_.ring();
+  while (const StampedSample* slot = ring.consumer_slot()) {
+    const model::Sample& s = slot->sample;
+    const std::uint64_t i = slot->index;
+    if (i % static_cast<std::uint64_t>(per_cam_state_) == 0) {
+      const PacedStatus st = loop_.status();
+      const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
+                           (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
+      const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
+      send(encoder_.cam_state(s, t.torque_Nm, t.valid));
+    }
+    if (i % static_cast<std::uint64_t>(per_contact_) == 0)
+      for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k));
+    if (i % static_cast<std::uint64_t>(per_status_) == 0) {
+      const PacedStatus st = loop_.status();
+      CanStatus cs;
+      cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
+      cs.degraded = st.degraded || can_degraded_;
+      cs.degraded_reason = can_degraded_ ? 4 : static_cast<std::uint8_t>(st.degraded_reason);
+      cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
+      cs.deadline_misses = st.deadline_misses;
+      cs.solver_errors = st.solver_errors;
+      cs.ring_drops = st.ring_drops;
+      send(encoder_.status(cs));
+    }
+    for (std::size_t k = 0; k < s.elements.size(); ++k) {
+      double a = 0.0;
+      can::CanFrame f;
+      if (decimators_[k].push(s.elements[k].valve_accel_mps2, a) &&
+          encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
+        send(f);
+    }
+    ring.pop();
+  }
+}
+
+}  // namespace valvetrain_hil::runtime

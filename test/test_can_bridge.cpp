@@ -1,0 +1,141 @@
+// The simulator on an in-memory CAN bus: frames at the DBC's cycle times from the paced loop's
+// samples, the bench speed taking over (and the ROS commands refused) while fresh, the watchdog
+// falling back and flagging degraded on the bus with the safe torque's valid flag cleared, and
+// back-pressure counted without harm.
+#include "valvetrain_hil/runtime/can_bridge.h"
+
+#include "valvetrain_hil/can/in_memory_bus.h"
+#include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil.h"  // the generated codec
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <thread>
+
+using namespace valvetrain_hil;
+using namespace valvetrain_hil::runtime;
+
+namespace {
+model::EngineParameters engine() {
+  return config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+}
+can::CanFrame bench_speed(std::uint8_t counter, double rpm, double stamp) {
+  valvetrain_hil_bench_speed_t m{};
+  m.alive_counter = counter & 0x0F;
+  m.speed_valid = 1;
+  m.motor_speed = valvetrain_hil_bench_speed_motor_speed_encode(rpm);
+  can::CanFrame f;
+  f.id = VALVETRAIN_HIL_BENCH_SPEED_FRAME_ID;
+  f.length = VALVETRAIN_HIL_BENCH_SPEED_LENGTH;
+  f.fd = true;
+  f.receive_time_s = stamp;
+  valvetrain_hil_bench_speed_pack(f.data.data(), &m, f.length);
+  f.data[0] = can::frame_crc(kBenchSpeedDataId, f.data.data(), f.length);
+  return f;
+}
+struct Rig {
+  SpeedArbiter speed{700 * M_PI / 30};
+  can::InMemoryBus bus;
+  std::unique_ptr<PacedSimulation> loop;
+  std::unique_ptr<CanBridge> bridge;
+  Rig() {
+    PacedOptions o;
+    o.mode = RunMode::Fast;
+    o.ring_seconds = 0.01;
+    loop = std::make_unique<PacedSimulation>(
+        make_simulation(ModelKind::Realtime, engine(), {"In.2"}, model::SpeedProfile::constant(700 * M_PI / 30),
+                        solver::Settings()),
+        speed, o);
+    bridge = std::make_unique<CanBridge>(*loop, speed, bus.a(), CanBridgeOptions());
+  }
+  /// Polls until the loop's model time passes t.
+  void run_to(double t, double now) {
+    while (loop->status().model_time_s < t) {
+      bridge->poll(now);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    bridge->poll(now);
+  }
+};
+}  // namespace
+
+TEST(CanBridge, SendsEveryFrameAtItsCycleTime) {
+  Rig rig;
+  rig.loop->start();
+  rig.run_to(0.2, 0.0);
+  rig.loop->stop();
+  rig.bridge->poll(0.0);
+  std::map<std::uint32_t, int> n;
+  can::CanFrame f;
+  double last_time = -1;
+  bool in_order = true;
+  while (rig.bus.b().receive(f)) {
+    ++n[f.id];
+    if (f.id == VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID) {
+      valvetrain_hil_vt_cam_state_t m{};
+      valvetrain_hil_vt_cam_state_unpack(&m, f.data.data(), f.length);
+      const double t = valvetrain_hil_vt_cam_state_model_time_decode(m.model_time);
+      if (last_time >= 0 && std::abs(t - last_time - 0.001) > 1e-6) in_order = false;
+      last_time = t;
+    }
+  }
+  const double t_end = rig.loop->status().model_time_s;
+  EXPECT_TRUE(in_order);  // one cam-state frame per millisecond of model time, none lost
+  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID], t_end * 1000, 2);
+  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_CONTACT_IN_2_FRAME_ID], t_end * 200, 2);
+  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_ACCEL_IN_2_FRAME_ID], t_end * 500, 3);
+  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_STATUS_FRAME_ID], t_end * 10, 1.5);
+  EXPECT_EQ(n[VALVETRAIN_HIL_VT_CONTACT_EX_2_FRAME_ID], 0);  // not active
+  EXPECT_EQ(rig.bridge->counts().backpressure, 0u);
+}
+
+TEST(CanBridge, TheBenchSpeedTakesOverAndItsLossFallsBackDegradedWithTheSafeTorque) {
+  Rig rig;
+  rig.loop->start();
+  const double cam_target = 80.0, rpm = cam_target * 30 / M_PI * 2;  // the motor drives the crank
+  double now = 100.0;
+  std::uint8_t counter = 0;
+  for (int k = 0; k < 20; ++k) {
+    rig.bus.b().send(bench_speed(counter++, rpm, now));
+    rig.bridge->poll(now);
+    now += 0.001;
+  }
+  EXPECT_FALSE(rig.speed.command(SpeedSource::Topic, 10.0));  // the bench speed is in force
+  EXPECT_EQ(rig.speed.current().source, SpeedSource::Can);
+  EXPECT_NEAR(rig.speed.current().speed_rad_s, cam_target, 0.01);
+  rig.bus.fail_sends(5, can::SendResult::Backpressure);  // the bus is full for a moment
+  rig.run_to(rig.loop->status().model_time_s + 0.05, now);
+  EXPECT_EQ(rig.bridge->counts().backpressure, 5u);
+  // The bench goes quiet: 60 ms later the watchdog falls back (ramp to zero) and flags it.
+  now += 0.06;
+  rig.bridge->poll(now);
+  EXPECT_TRUE(rig.bridge->degraded());
+  EXPECT_NEAR(rig.speed.current().speed_rad_s, 0.0, 1e-12);
+  EXPECT_TRUE(rig.speed.command(SpeedSource::Topic, 10.0));  // priority released
+  can::CanFrame f;
+  while (rig.bus.b().receive(f)) {
+  }
+  rig.run_to(rig.loop->status().model_time_s + 0.3, now);
+  rig.loop->stop();
+  bool saw_status = false, saw_cam = false;
+  while (rig.bus.b().receive(f)) {
+    if (f.id == VALVETRAIN_HIL_VT_STATUS_FRAME_ID) {
+      valvetrain_hil_vt_status_t m{};
+      valvetrain_hil_vt_status_unpack(&m, f.data.data(), f.length);
+      EXPECT_EQ(m.degraded, 1);
+      EXPECT_EQ(m.degraded_reason, 4);  // bench_speed_lost
+      saw_status = true;
+    }
+    if (f.id == VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID) {
+      valvetrain_hil_vt_cam_state_t m{};
+      valvetrain_hil_vt_cam_state_unpack(&m, f.data.data(), f.length);
+      EXPECT_EQ(m.drive_torque_valid, 0);
+      saw_cam = true;
+    }
+  }
+  EXPECT_TRUE(saw_status);
+  EXPECT_TRUE(saw_cam);
+  EXPECT_EQ(rig.bridge->bench_speed().counts().timeouts, 1u);
+}
