@@ -127,7 +127,7 @@ add_dependencies(simulator_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
-  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp)
+  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp)
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 

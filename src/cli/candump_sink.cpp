@@ -31,12 +31,13 @@ void CandumpSink::begin(const model::OutputLayout& layout, const output::Provena
   decimators_.assign(layout.element_names.size(), runtime::Decimator(per_accel_));
 }
 
-void CandumpSink::line(double t, const can::CanFrame& f) {
-  const double stamp = origin_ + t;
-  std::fprintf(out_, "(%.6f) %s %03X%s", stamp, interface_.c_str(), f.id, f.fd ? "##0" : "#");
-  for (int i = 0; i < f.length; ++i) std::fprintf(out_, "%02X", f.data[static_cast<std::size_t>(i)]);
-  std::fputc('\n', out_);
+void write_candump_line(std::FILE* out, double stamp_s, const std::string& interface, const can::CanFrame& f) {
+  std::fprintf(out, "(%.6f) %s %03X%s", stamp_s, interface.c_str(), f.id, f.fd ? "##0" : "#");
+  for (int i = 0; i < f.length; ++i) std::fprintf(out, "%02X", f.data[static_cast<std::size_t>(i)]);
+  std::fputc('\n', out);
 }
+
+void CandumpSink::line(double t, const can::CanFrame& f) { write_candump_line(out_, origin_ + t, interface_, f); }
 
 void CandumpSink::write(const model::Sample& s) {
   if (index_ % static_cast<unsigned long long>(per_cam_state_) == 0) line(s.time_s, encoder_->cam_state(s));

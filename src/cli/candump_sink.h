@@ -16,6 +16,9 @@
 
 namespace valvetrain_hil::cli {
 
+/// One `candump -l` line: "(stamp) interface ID##flagsDATA" (FD) or "ID#DATA" (classic).
+void write_candump_line(std::FILE* out, double stamp_s, const std::string& interface, const can::CanFrame& f);
+
 class CandumpSink : public output::SampleSink {
  public:
   /// @param interface the interface name written in each line (candump's second field)

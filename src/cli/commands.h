@@ -10,5 +10,6 @@ namespace valvetrain_hil::cli {
 int run_check(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
 int run_modes(const std::vector<std::string>& args);
+int run_run(const std::vector<std::string>& args);
 
 }  // namespace valvetrain_hil::cli

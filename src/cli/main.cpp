@@ -18,6 +18,9 @@ const char* kUsage =
     "                           offline run, as fast as it goes (simulate --help)\n"
     "  modes CONFIG [--json] [--camshaft-only] [--export-matrices DIR]\n"
     "                           natural frequencies of the linearised system (modes --help)\n"
+    "  run CONFIG --can IFACE [--duration S] [--log FILE.candump]\n"
+    "                           the real-time model paced to the wall clock on a CAN bus,\n"
+    "                           without ROS (run --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -33,6 +36,7 @@ int main(int argc, char** argv) {
     if (command == "check") return cli::run_check(args);
     if (command == "simulate") return cli::run_simulate(args);
     if (command == "modes") return cli::run_modes(args);
+    if (command == "run") return cli::run_run(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

@@ -112,3 +112,14 @@ def test_accelerometer_frames_are_contiguous_at_10_khz(can_run):
     assert all(b - a == 20 for a, b in zip(indices, indices[1:]))
     stamps = np.array([t for t, _ in frames])
     assert np.allclose(np.diff(stamps), 0.002, atol=1e-6)
+
+
+def test_run_on_an_interface_that_cannot_be_opened_says_why(tmp_path):
+    # This machine's kernel has no CAN support (in the VM it has, and vcan0 exists): either
+    # way an interface that cannot be opened is a clear exit 2 naming it.
+    p = run_valvetrain("run", CONFIG, "--can", "vtnosuch0", "--duration", 0.2)
+    assert p.returncode == 2
+    assert "vtnosuch0" in p.stderr
+    assert "no CAN support" in p.stderr or "no such interface" in p.stderr
+    p = run_valvetrain("run", CONFIG)
+    assert p.returncode == 2 and "--can IFACE is required" in p.stderr
