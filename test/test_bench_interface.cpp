@@ -7,29 +7,14 @@
 #include "valvetrain_hil/runtime/speed_arbiter.h"
 #include "valvetrain_hil.h"  // the generated codec, to build the bench's frames
 
+#include "bench_frames.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 using namespace valvetrain_hil;
 using namespace valvetrain_hil::runtime;
-
-namespace {
-can::CanFrame bench_speed(std::uint8_t counter, double rpm, double stamp, bool valid = true) {
-  valvetrain_hil_bench_speed_t m{};
-  m.alive_counter = counter & 0x0F;
-  m.speed_valid = valid;
-  m.motor_speed = valvetrain_hil_bench_speed_motor_speed_encode(rpm);
-  can::CanFrame f;
-  f.id = VALVETRAIN_HIL_BENCH_SPEED_FRAME_ID;
-  f.length = VALVETRAIN_HIL_BENCH_SPEED_LENGTH;
-  f.fd = true;
-  f.receive_time_s = stamp;
-  valvetrain_hil_bench_speed_pack(f.data.data(), &m, f.length);
-  f.data[0] = can::frame_crc(kBenchSpeedDataId, f.data.data(), f.length);
-  return f;
-}
-}  // namespace
 
 TEST(SafeTorque, ClampsAndLimitsTheSlew) {
   SafeTorqueOptions o;
@@ -88,18 +73,18 @@ TEST(BenchSpeedInput, FollowsValidFramesCountsBadOnesAndFallsBackOnTimeout) {
   o.motor_per_cam = 2.0;
   BenchSpeedInput in(o);
   EXPECT_EQ(in.poll(0.0), BenchSpeedInput::State::NeverSeen);
-  in.on_frame(bench_speed(0, 1400.0, 1.000));
+  in.on_frame(bench_speed_frame(0, 1400.0, 1.000));
   EXPECT_EQ(in.poll(1.001), BenchSpeedInput::State::Fresh);
   EXPECT_NEAR(in.cam_speed_rad_s(), 1400.0 * M_PI / 30 / 2, 1e-2);
-  can::CanFrame bad = bench_speed(1, 3000.0, 1.002);
+  can::CanFrame bad = bench_speed_frame(1, 3000.0, 1.002);
   bad.data[3] ^= 0x40;
   in.on_frame(bad);  // corrupted: ignored, the speed does not jump
   EXPECT_NEAR(in.cam_speed_rad_s(), 1400.0 * M_PI / 30 / 2, 1e-2);
-  in.on_frame(bench_speed(3, 3000.0, 1.003));  // counter 1 and 2 missing: ignored
+  in.on_frame(bench_speed_frame(3, 3000.0, 1.003));  // counter 1 and 2 missing: ignored
   EXPECT_NEAR(in.cam_speed_rad_s(), 1400.0 * M_PI / 30 / 2, 1e-2);
-  in.on_frame(bench_speed(4, 1500.0, 1.004));
+  in.on_frame(bench_speed_frame(4, 1500.0, 1.004));
   EXPECT_NEAR(in.cam_speed_rad_s(), 1500.0 * M_PI / 30 / 2, 1e-2);
-  in.on_frame(bench_speed(5, 9000.0, 1.005, false));  // flagged invalid by the bench
+  in.on_frame(bench_speed_frame(5, 9000.0, 1.005, false));  // flagged invalid by the bench
   EXPECT_NEAR(in.cam_speed_rad_s(), 1500.0 * M_PI / 30 / 2, 1e-2);
   EXPECT_EQ(in.counts().bad_crc, 1u);
   EXPECT_EQ(in.counts().bad_counter, 1u);
@@ -108,7 +93,7 @@ TEST(BenchSpeedInput, FollowsValidFramesCountsBadOnesAndFallsBackOnTimeout) {
   EXPECT_EQ(in.poll(1.06), BenchSpeedInput::State::Lost);  // 56 ms after the last good frame
   EXPECT_EQ(in.counts().timeouts, 1u);
   EXPECT_DOUBLE_EQ(in.fallback_speed_rad_s(), 0.0);  // ramp to zero
-  in.on_frame(bench_speed(6, 1500.0, 1.07));
+  in.on_frame(bench_speed_frame(6, 1500.0, 1.07));
   EXPECT_EQ(in.poll(1.071), BenchSpeedInput::State::Fresh);  // valid frames resume control
 }
 

@@ -8,6 +8,8 @@
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil.h"  // the generated codec
 
+#include "bench_frames.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -20,20 +22,6 @@ using namespace valvetrain_hil::runtime;
 namespace {
 model::EngineParameters engine() {
   return config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
-}
-can::CanFrame bench_speed(std::uint8_t counter, double rpm, double stamp) {
-  valvetrain_hil_bench_speed_t m{};
-  m.alive_counter = counter & 0x0F;
-  m.speed_valid = 1;
-  m.motor_speed = valvetrain_hil_bench_speed_motor_speed_encode(rpm);
-  can::CanFrame f;
-  f.id = VALVETRAIN_HIL_BENCH_SPEED_FRAME_ID;
-  f.length = VALVETRAIN_HIL_BENCH_SPEED_LENGTH;
-  f.fd = true;
-  f.receive_time_s = stamp;
-  valvetrain_hil_bench_speed_pack(f.data.data(), &m, f.length);
-  f.data[0] = can::frame_crc(kBenchSpeedDataId, f.data.data(), f.length);
-  return f;
 }
 struct Rig {
   SpeedArbiter speed{700 * M_PI / 30};
@@ -98,7 +86,7 @@ TEST(CanBridge, TheBenchSpeedTakesOverAndItsLossFallsBackDegradedWithTheSafeTorq
   double now = 100.0;
   std::uint8_t counter = 0;
   for (int k = 0; k < 20; ++k) {
-    rig.bus.b().send(bench_speed(counter++, rpm, now));
+    rig.bus.b().send(bench_speed_frame(counter++, rpm, now));
     rig.bridge->poll(now);
     now += 0.001;
   }

@@ -7,6 +7,8 @@
 #include "valvetrain_hil/runtime/decimator.h"
 #include "valvetrain_hil.h"  // the generated codec
 
+#include "bench_frames.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,19 +35,6 @@ model::Sample sample() {
   s.elements[0].film_thickness_m = 4.72e-7;
   s.elements[1].film_thickness_m = NAN;
   return s;
-}
-can::CanFrame bench_speed(std::uint8_t counter, double rpm, bool valid) {
-  valvetrain_hil_bench_speed_t m{};
-  m.alive_counter = counter;
-  m.speed_valid = valid;
-  m.motor_speed = valvetrain_hil_bench_speed_motor_speed_encode(rpm);
-  can::CanFrame f;
-  f.id = VALVETRAIN_HIL_BENCH_SPEED_FRAME_ID;
-  f.length = VALVETRAIN_HIL_BENCH_SPEED_LENGTH;
-  f.fd = true;
-  valvetrain_hil_bench_speed_pack(f.data.data(), &m, f.length);
-  f.data[0] = can::frame_crc(runtime::kBenchSpeedDataId, f.data.data(), f.length);
-  return f;
 }
 }  // namespace
 
@@ -137,19 +126,19 @@ TEST(CanFrameEncoder, ContactFramesOfEveryElementShareOneLayout) {
 TEST(BenchFrameDecoder, AcceptsGoodFramesAndNamesWhatIsWrongWithBadOnes) {
   runtime::BenchFrameDecoder d;
   runtime::BenchSpeed s;
-  EXPECT_EQ(d.speed(bench_speed(3, 1400.0, true), s), runtime::RxVerdict::Ok);
+  EXPECT_EQ(d.speed(bench_speed_frame(3, 1400.0), s), runtime::RxVerdict::Ok);
   EXPECT_NEAR(s.motor_speed_rpm, 1400.0, 0.125);
   EXPECT_TRUE(s.valid);
-  can::CanFrame bad = bench_speed(4, 1500.0, true);
+  can::CanFrame bad = bench_speed_frame(4, 1500.0);
   bad.data[2] ^= 0x01;  // a bit flipped on the bus
   EXPECT_EQ(d.speed(bad, s), runtime::RxVerdict::BadCrc);
   EXPECT_NEAR(s.motor_speed_rpm, 1400.0, 0.125);  // unchanged
-  EXPECT_EQ(d.speed(bench_speed(6, 1500.0, true), s), runtime::RxVerdict::BadCounter);  // 4 was lost
-  EXPECT_EQ(d.speed(bench_speed(7, 1500.0, true), s), runtime::RxVerdict::Ok);
-  can::CanFrame short_frame = bench_speed(8, 1500.0, true);
+  EXPECT_EQ(d.speed(bench_speed_frame(6, 1500.0), s), runtime::RxVerdict::BadCounter);  // 4 was lost
+  EXPECT_EQ(d.speed(bench_speed_frame(7, 1500.0), s), runtime::RxVerdict::Ok);
+  can::CanFrame short_frame = bench_speed_frame(8, 1500.0);
   short_frame.length = 6;
   EXPECT_EQ(d.speed(short_frame, s), runtime::RxVerdict::WrongLength);
-  can::CanFrame other = bench_speed(8, 1500.0, true);
+  can::CanFrame other = bench_speed_frame(8, 1500.0);
   other.id = 0x300;
   EXPECT_EQ(d.speed(other, s), runtime::RxVerdict::NotOurs);
 }

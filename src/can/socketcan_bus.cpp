@@ -16,6 +16,7 @@
 namespace valvetrain_hil::can {
 
 namespace {
+// The can layer sees no runtime headers (DESIGN.md): its own two clock reads.
 double now_s() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

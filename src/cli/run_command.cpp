@@ -9,6 +9,7 @@
 #include "valvetrain_hil/can/socketcan_bus.h"
 #include "valvetrain_hil/output/atomic_file.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
+#include "valvetrain_hil/runtime/clocks.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
 
 #include <csignal>
@@ -29,13 +30,9 @@ const char* const kHelp =
     "  --mode NAME            realtime (default, paced to the wall clock) or fast\n"
     "  --log FILE.candump     every frame sent and received, candump -l format\n";
 
+using runtime::realtime_s;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
-double realtime_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 }  // namespace
 
 int run_run(const std::vector<std::string>& argv) {

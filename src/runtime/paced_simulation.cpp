@@ -1,5 +1,7 @@
 #include "valvetrain_hil/runtime/paced_simulation.h"
 
+#include "valvetrain_hil/runtime/clocks.h"
+
 #include <time.h>
 
 #include <cmath>
@@ -12,16 +14,6 @@
 namespace valvetrain_hil::runtime {
 
 namespace {
-double monotonic_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-double realtime_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 void sleep_until(double monotonic_deadline_s) {
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(std::floor(monotonic_deadline_s));
