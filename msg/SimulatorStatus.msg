@@ -14,6 +14,12 @@ float64 model_speed_rad_s      # the model's camshaft input speed now
 bool live_speed                # false: this model ignores speed commands (reference model)
 float64 oil_temperature_K      # live oil temperature in force (0: the configured one)
 string config_file             # the engine file the model was built from (changes on reload)
+string can_interface           # empty: no CAN
+bool can_degraded              # CAN outputs not to be trusted: the interface is unavailable or the bench speed is lost
+string can_state               # off, open, unavailable: <reason>, bench speed lost
+uint64 can_frames_sent
+uint64 can_backpressure        # sends refused by a full transmit queue (counted, not fatal)
+uint64 can_bad_frames          # bench frames with a bad CRC, counter or length (ignored)
 uint64 ring_drops              # samples the publisher thread could not take in time
 float64 model_time_s
 float64 real_time_factor       # model time over wall time since start

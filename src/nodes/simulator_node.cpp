@@ -11,6 +11,9 @@
 #include "valvetrain_hil/ros/message_conversion.h"
 #include "valvetrain_hil/ros/message_stream.h"
 #include "valvetrain_hil/ros/topics.h"
+#include "valvetrain_hil/can/socketcan_bus.h"
+#include "valvetrain_hil/runtime/can_bridge.h"
+#include "valvetrain_hil/runtime/clocks.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -148,6 +151,21 @@ class SimulatorNode {
              layout.model_description.c_str(), layout.element_names.size(), runtime::to_string(o.mode),
              o.loop_rate_hz, o.sample_rate_hz, start_speed);
 
+    can_interface_ = pnh_.param<std::string>("can/interface", "");
+    can_options_.bench_speed.timeout_s = pnh_.param("can/bench_speed_timeout_s", can_options_.bench_speed.timeout_s);
+    can_options_.bench_speed.motor_per_cam = pnh_.param("can/motor_per_cam", can_options_.bench_speed.motor_per_cam);
+    const std::string fallback = pnh_.param<std::string>("can/fallback", "ramp_to_zero");
+    if (fallback == "hold_last")
+      can_options_.bench_speed.fallback = runtime::BenchSpeedFallback::HoldLast;
+    else if (fallback == "stop")
+      can_options_.bench_speed.fallback = runtime::BenchSpeedFallback::Stop;
+    else if (fallback != "ramp_to_zero")
+      throw std::runtime_error("~can/fallback '" + fallback + "' is not one of: hold_last, ramp_to_zero, stop");
+    can_options_.torque.max_abs_Nm = pnh_.param("can/torque_max_Nm", can_options_.torque.max_abs_Nm);
+    can_options_.torque.slew_Nm_per_s = pnh_.param("can/torque_slew_Nm_s", can_options_.torque.slew_Nm_per_s);
+    can_options_.torque.bandwidth_hz = pnh_.param("can/torque_bandwidth_hz", can_options_.torque.bandwidth_hz);
+    if (!can_interface_.empty()) open_can();
+
     diagnostics_.setHardwareID("valvetrain_hil simulator (" + layout.model_name + " model)");
     diagnostics_.add("paced loop", this, &SimulatorNode::diagnose);
     status_timer_ = nh_.createTimer(ros::Duration(0.1), &SimulatorNode::on_status_timer, this);
@@ -178,7 +196,12 @@ class SimulatorNode {
         metadata_pub_.publish(ros_glue::make_metadata(prov_, t0));
       }
       stream_->push(s->sample, s->index, s->stamp_origin_s, *emitter_);
+      if (bridge_ready_.load(std::memory_order_acquire)) bridge_->on_sample(*s);
       ring.pop();
+      if (bridge_ready_.load(std::memory_order_acquire) && ++since_receive_ >= 10) {
+        bridge_->receive(runtime::realtime_s());
+        since_receive_ = 0;
+      }
     }
   }
 
@@ -189,6 +212,25 @@ class SimulatorNode {
     }
     speed_->command(runtime::SpeedSource::Topic, m->data);
   }
+  /// Opens the CAN interface; on failure the ROS side runs on and CAN is flagged degraded with
+  /// the reason (retried by the status timer every 2 s, so a bus that appears is picked up).
+  void open_can() {
+    try {
+      can::SocketCanOptions co;
+      co.receive_ids = {0x200, 0x201};  // bench_speed, bench_command (config/valvetrain_hil.dbc)
+      auto bus = std::make_unique<can::SocketCanBus>(can_interface_, co);
+      bus_ = std::move(bus);
+      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, *bus_, can_options_);
+      bridge_ready_.store(true, std::memory_order_release);
+      can_state_ = "open";
+      ROS_INFO("CAN: %s open (CAN FD, frames of config/valvetrain_hil.dbc)", can_interface_.c_str());
+    } catch (const std::exception& e) {
+      if (can_state_ != std::string("unavailable: ") + e.what())
+        ROS_ERROR("CAN unavailable, ROS outputs go on: %s", e.what());
+      can_state_ = std::string("unavailable: ") + e.what();
+    }
+  }
+
   void on_oil_temperature(const std_msgs::Float64::ConstPtr& m) {
     if (!(m->data > 200.0 && m->data < 500.0)) {  // a Celsius value sent by mistake lands here
       ROS_WARN_THROTTLE(5, "oil_temperature %g ignored: expected kelvin in (200, 500)", m->data);
@@ -273,6 +315,21 @@ class SimulatorNode {
     m.live_speed = st.live_speed;
     m.oil_temperature_K = st.oil_temperature_K;
     m.config_file = config_file_;
+    m.can_interface = can_interface_;
+    if (!can_interface_.empty() && !bridge_ready_.load() && ++can_retry_ticks_ >= 20) {
+      can_retry_ticks_ = 0;
+      open_can();
+    }
+    m.can_state = can_interface_.empty() ? "off" : can_state_;
+    m.can_degraded = !can_interface_.empty() && !bridge_ready_.load();
+    if (bridge_ready_.load()) {
+      const auto snap = bridge_->snapshot();
+      m.can_degraded = snap.degraded;
+      if (snap.degraded) m.can_state = "bench speed lost";
+      m.can_frames_sent = snap.counts.sent;
+      m.can_backpressure = snap.counts.backpressure;
+      m.can_bad_frames = snap.bench.bad_crc + snap.bench.bad_counter + snap.bench.wrong_length;
+    }
     m.ring_drops = st.ring_drops;
     m.model_time_s = st.model_time_s;
     m.real_time_factor = st.real_time_factor;
@@ -309,6 +366,7 @@ class SimulatorNode {
     d.add("speed source", runtime::to_string(st.speed_source));
     d.add("model time [s]", st.model_time_s);
     d.add("integrator", prov_integrator_);
+    d.add("CAN", can_interface_.empty() ? std::string("off") : can_interface_ + ": " + can_state_);
     d.add("solver steps", st.solver.steps);
     d.add("solver RHS evaluations", st.solver.rhs_evaluations);
     d.add("solver last step [us]", 1e6 * st.solver.last_step_s);
@@ -328,6 +386,14 @@ class SimulatorNode {
   model::RealtimeModelOptions realtime_options_;
   std::string config_file_;
   std::string prov_integrator_;
+  // CAN side: the publisher thread feeds the bridge once bridge_ready_ is set (the status timer
+  // may open the bus later; the bridge is never replaced once set).
+  std::string can_interface_, can_state_ = "off";
+  runtime::CanBridgeOptions can_options_;
+  std::unique_ptr<can::SocketCanBus> bus_;
+  std::unique_ptr<runtime::CanBridge> bridge_;
+  std::atomic<bool> bridge_ready_{false};
+  int since_receive_ = 0, can_retry_ticks_ = 0;
   ros::Subscriber oil_sub_;
   ros::Publisher status_pub_, metadata_pub_;
   ros::Subscriber speed_sub_;

@@ -71,14 +71,26 @@ void CanBridge::receive(double now_s) {
     last_bench_state_ = st;
   }
   can_degraded_ = st == BenchSpeedInput::State::Lost;
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  snapshot_.counts = counts_;
+  snapshot_.bench = bench_.counts();
+  snapshot_.bench_state = st;
+  snapshot_.degraded = can_degraded_;
 }
 
 void CanBridge::poll(double now_s) {
   receive(now_s);
   auto& ring = loop_.ring();
   while (const StampedSample* slot = ring.consumer_slot()) {
-    const model::Sample& s = slot->sample;
-    const std::uint64_t i = slot->index;
+    on_sample(*slot);
+    ring.pop();
+  }
+}
+
+void CanBridge::on_sample(const StampedSample& slot) {
+  {
+    const model::Sample& s = slot.sample;
+    const std::uint64_t i = slot.index;
     if (i % static_cast<std::uint64_t>(per_cam_state_) == 0) {
       const PacedStatus st = loop_.status();
       const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
@@ -107,7 +119,6 @@ void CanBridge::poll(double now_s) {
           encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
         send(f);
     }
-    ring.pop();
   }
 }
 

@@ -56,8 +56,13 @@ class SimulatorFastTest(unittest.TestCase):
         self.assertTrue(self.clock)
         ticks = [c.clock.to_sec() for c in self.clock]
         self.assertTrue(all(b >= a for a, b in zip(ticks, ticks[1:])))
+        # Within the stretch both subscriptions saw (they connect at different moments), every
+        # /clock tick is a cam-state stamp: the clock is the stamps' time.
         cam_stamps = {m.header.stamp.to_sec() for m in self.snapshot["cam_state"]}
-        self.assertTrue(set(ticks[:100]) <= cam_stamps | set(ticks[:1]))
+        lo, hi = min(cam_stamps), max(cam_stamps)
+        inside = [t for t in ticks if lo <= t <= hi]
+        self.assertGreater(len(inside), 50)
+        self.assertTrue(set(inside) <= cam_stamps)
         status = self.msgs["status"][-1]
         self.assertEqual(status.mode, "fast")
         self.assertGreater(status.real_time_factor, 1.0)

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <vector>
 
 namespace valvetrain_hil::runtime {
@@ -38,14 +39,28 @@ class CanBridge {
   /// Drains the loop's ring into frames and handles what the bus received; call it often (a
   /// consumer thread, every 0.5 ms). `now_s`: CLOCK_REALTIME, the clock of the receive stamps.
   void poll(double now_s);
+  /// For a consumer that also does other things with the samples (the node's publisher
+  /// thread): one sample's frames, and what the bus received.
+  void on_sample(const StampedSample& sample);
+  void receive(double now_s);
 
   const Counts& counts() const { return counts_; }
+  /// A consistent copy for another thread (updated at every receive()).
+  struct Snapshot {
+    Counts counts;
+    BenchSpeedInput::Counts bench;
+    BenchSpeedInput::State bench_state = BenchSpeedInput::State::NeverSeen;
+    bool degraded = false;
+  };
+  Snapshot snapshot() const {
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
+    return snapshot_;
+  }
   const BenchSpeedInput& bench_speed() const { return bench_; }
   bool degraded() const { return can_degraded_; }
 
  private:
   void send(const can::CanFrame& f);
-  void receive(double now_s);
   PacedSimulation& loop_;
   SpeedArbiter& speed_;
   can::CanBus& bus_;
@@ -59,6 +74,8 @@ class CanBridge {
   Counts counts_;
   int per_cam_state_ = 20, per_contact_ = 100, per_status_ = 2000, per_accel_ = 2;
   bool can_degraded_ = false;
+  mutable std::mutex snapshot_mutex_;
+  Snapshot snapshot_;
   BenchSpeedInput::State last_bench_state_ = BenchSpeedInput::State::NeverSeen;
 };
 
