@@ -66,8 +66,10 @@ class SimulatorNodeTest(unittest.TestCase):
     def test_numbers_match_valvetrain_simulate(self):
         # The same model, engine and speed offline: at the same model time the same force.
         _, contacts, _ = self.window
-        first = [m for m in contacts if m.model_time < 0.45][:40]
-        offline_run.assert_contacts_match(self, first, self.meta.msgs[-1].model_time_origin, ["In.2"], 0.5)
+        # The first messages received (the subscription connects some time after the start).
+        first = contacts[:40]
+        offline_run.assert_contacts_match(self, first, self.meta.msgs[-1].model_time_origin, ["In.2"],
+                                          first[-1].model_time + 0.001)
 
     def test_speed_command_is_ramped(self):
         set_speed = rospy.ServiceProxy(NS + "set_speed", SetSpeed)
