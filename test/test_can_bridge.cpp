@@ -127,3 +127,36 @@ TEST(CanBridge, TheBenchSpeedTakesOverAndItsLossFallsBackDegradedWithTheSafeTorq
   EXPECT_TRUE(saw_cam);
   EXPECT_EQ(rig.bridge->bench_speed().counts().timeouts, 1u);
 }
+
+TEST(CanBridge, UnderBackPressureTheSafetyFramesGoFirstAndTheOldestAccelerometerFramesAreDropped) {
+  Rig rig;
+  rig.loop->start();
+  rig.run_to(0.02, 0.0);
+  can::CanFrame f;
+  while (rig.bus.b().receive(f)) {
+  }
+  // The bus refuses the next 100 sends (about 60 ms of frames): the pending queue (64) fills,
+  // the oldest accelerometer frames make room for newer safety and contact frames.
+  rig.bus.fail_sends(100, can::SendResult::Backpressure);
+  rig.run_to(rig.loop->status().model_time_s + 0.05, 0.0);
+  const auto dropped = rig.bridge->counts().dropped;
+  EXPECT_GT(dropped, 0u);
+  rig.run_to(rig.loop->status().model_time_s + 0.05, 0.0);
+  rig.loop->stop();
+  // After it clears, every cam-state frame that was kept arrives in order of model time.
+  double last = -1;
+  int cam = 0;
+  bool in_order = true;
+  while (rig.bus.b().receive(f))
+    if (f.id == VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID) {
+      valvetrain_hil_vt_cam_state_t m{};
+      valvetrain_hil_vt_cam_state_unpack(&m, f.data.data(), f.length);
+      const double t = valvetrain_hil_vt_cam_state_model_time_decode(m.model_time);
+      in_order = in_order && t > last;
+      last = t;
+      ++cam;
+    }
+  EXPECT_TRUE(in_order);
+  EXPECT_GE(cam, 95);  // ~0.1 s of cam-state frames at 1 kHz: none of them dropped
+  EXPECT_EQ(rig.bridge->counts().backpressure, 100u);
+}

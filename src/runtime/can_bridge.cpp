@@ -24,17 +24,48 @@ CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bu
   per_status_ = samples_per(fs, 10.0);
   per_accel_ = samples_per(fs, 10000.0);
   decimators_.assign(loop.layout().element_names.size(), Decimator(per_accel_));
+  pending_.reserve(kPendingCapacity);
 }
 
-void CanBridge::send(const can::CanFrame& f) {
+bool CanBridge::try_send(const can::CanFrame& f) {
   switch (bus_.send(f)) {
     case can::SendResult::Sent:
       ++counts_.sent;
       if (log_) log_(f, true);
-      break;
-    case can::SendResult::Backpressure: ++counts_.backpressure; break;
-    case can::SendResult::Down: ++counts_.bus_down; break;
+      return true;
+    case can::SendResult::Backpressure: ++counts_.backpressure; return false;
+    case can::SendResult::Down: ++counts_.bus_down; return false;
   }
+  return false;
+}
+
+void CanBridge::flush_pending() {
+  // Highest priority first, oldest first within it, until the bus refuses again.
+  while (!pending_.empty()) {
+    auto best = pending_.begin();
+    for (auto it = pending_.begin(); it != pending_.end(); ++it)
+      if (it->priority > best->priority || (it->priority == best->priority && it->order < best->order)) best = it;
+    if (!try_send(best->frame)) return;
+    pending_.erase(best);
+  }
+}
+
+void CanBridge::send(const can::CanFrame& f, Priority p) {
+  flush_pending();
+  if (pending_.empty() && try_send(f)) return;
+  // Refused: keep it for later; when the queue is full the oldest frame of the lowest priority
+  // below this one makes room, else this frame is the one given up.
+  if (pending_.size() >= kPendingCapacity) {
+    auto victim = pending_.end();
+    for (auto it = pending_.begin(); it != pending_.end(); ++it)
+      if (it->priority < p && (victim == pending_.end() || it->priority < victim->priority ||
+                               (it->priority == victim->priority && it->order < victim->order)))
+        victim = it;
+    ++counts_.dropped;
+    if (victim == pending_.end()) return;
+    pending_.erase(victim);
+  }
+  pending_.push_back({f, p, pending_order_++});
 }
 
 void CanBridge::receive(double now_s) {
@@ -96,10 +127,10 @@ void CanBridge::on_sample(const StampedSample& slot) {
       const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
                            (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
       const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
-      send(encoder_.cam_state(s, t.torque_Nm, t.valid));
+      send(encoder_.cam_state(s, t.torque_Nm, t.valid), kSafety);
     }
     if (i % static_cast<std::uint64_t>(per_contact_) == 0)
-      for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k));
+      for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
     if (i % static_cast<std::uint64_t>(per_status_) == 0) {
       const PacedStatus st = loop_.status();
       CanStatus cs;
@@ -110,14 +141,14 @@ void CanBridge::on_sample(const StampedSample& slot) {
       cs.deadline_misses = st.deadline_misses;
       cs.solver_errors = st.solver_errors;
       cs.ring_drops = st.ring_drops;
-      send(encoder_.status(cs));
+      send(encoder_.status(cs), kSafety);
     }
     for (std::size_t k = 0; k < s.elements.size(); ++k) {
       double a = 0.0;
       can::CanFrame f;
       if (decimators_[k].push(s.elements[k].valve_accel_mps2, a) &&
           encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
-        send(f);
+        send(f, kAccel);
     }
   }
 }

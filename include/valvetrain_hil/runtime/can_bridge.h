@@ -31,6 +31,7 @@ class CanBridge {
  public:
   struct Counts {
     std::uint64_t sent = 0, backpressure = 0, bus_down = 0, received = 0, error_frames = 0, commands = 0;
+    std::uint64_t dropped = 0;  ///< frames given up under back-pressure (the oldest of lower priority first)
   };
   /// @param log called with every frame sent and received (a candump log), may be empty
   CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions options,
@@ -60,7 +61,20 @@ class CanBridge {
   bool degraded() const { return can_degraded_; }
 
  private:
-  void send(const can::CanFrame& f);
+  /// Priority of a frame under back-pressure: safety frames (cam state, status) first, then the
+  /// contacts, then the accelerometers.
+  enum Priority : int { kAccel = 0, kContact = 1, kSafety = 2 };
+  void send(const can::CanFrame& f, Priority p);
+  bool try_send(const can::CanFrame& f);
+  void flush_pending();
+  struct Pending {
+    can::CanFrame frame;
+    Priority priority;
+    std::uint64_t order;
+  };
+  static constexpr std::size_t kPendingCapacity = 64;
+  std::vector<Pending> pending_;  // frames the bus refused, retried before new ones
+  std::uint64_t pending_order_ = 0;
   PacedSimulation& loop_;
   SpeedArbiter& speed_;
   can::CanBus& bus_;
