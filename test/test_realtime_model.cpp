@@ -229,3 +229,34 @@ TEST(RealtimeModel, AnElementAloneOnItsFlankStartsInEquilibriumAndStaysBounded) 
   EXPECT_NEAR(tq_rt / tq_ref, 1.0, 0.02);
   EXPECT_NEAR(phi_rt / phi_ref, 1.0, 0.05);
 }
+
+TEST(RealtimeModel, TheTappetLeavesTheCamNearTheReferencesSpeed) {
+  // The lowest camshaft speed at which the tappet leaves the cam (normal force below 1 N while
+  // the cam lift exceeds 1 mm, over a settled revolution), found by bisection to 5 r/min for
+  // each model: the issue asks for 5 %.
+  const auto e = engine();
+  auto separates = [&](runtime::ModelKind kind, double rpm) {
+    const double w = rpm * M_PI / 30, period = 2 * M_PI / w, rate = 20000;
+    auto sim = runtime::make_simulation(kind, e, {"In.2"}, SpeedProfile::constant(w), solver::Settings());
+    Sample s;
+    const int n = static_cast<int>(2 * period * rate);
+    for (int k = 1; k <= n; ++k) {
+      sim->sample_at(k / rate, s);
+      if (k > n / 2 && s.elements[0].lift_kin_m > 1e-3 && s.elements[0].normal_force_N < 1.0) return true;
+    }
+    return false;
+  };
+  auto lift_off_rpm = [&](runtime::ModelKind kind) {
+    double lo = 500, hi = 4000;
+    EXPECT_FALSE(separates(kind, lo));
+    EXPECT_TRUE(separates(kind, hi));
+    while (hi - lo > 5) {
+      const double mid = 0.5 * (lo + hi);
+      (separates(kind, mid) ? hi : lo) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  const double rt = lift_off_rpm(runtime::ModelKind::Realtime), ref = lift_off_rpm(runtime::ModelKind::Reference);
+  std::printf("In.2 lift-off speed: real-time %.0f r/min, reference %.0f r/min (%+.1f %%)\n", rt, ref, 100 * (rt / ref - 1));
+  EXPECT_NEAR(rt / ref, 1.0, 0.05);  // measured -1.4 %
+}
