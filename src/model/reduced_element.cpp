@@ -156,10 +156,6 @@ ReducedElement::Forces ReducedElement::rk4_step(double t, double h, const Input&
   return f;
 }
 
-double ReducedElement::valve_accel(const double* eta_ddot, double u_ddot) const {
-  return valve_row_.dot(Eigen::Map<const Eigen::VectorXd>(eta_ddot, modes())) + valve_input_accel_ * u_ddot;
-}
-
 double ReducedElement::valve_accel_from_coupling(const double* eta, const double* eta_dot,
                                                  const double* coupling, bool with_own_stiffness,
                                                  double u_ddot) const {
@@ -208,28 +204,19 @@ ReducedElement::Probe ReducedElement::connection_force(int connection) const {
   return p;
 }
 
-double ReducedElement::measure(const Probe& p, const double* eta, const double* eta_dot, double u,
-                               double u_dot, double u_ddot, const Forces& f) const {
-  const int m = modes();
-  double v = p.constant + p.on_u * u + p.on_u_dot * u_dot + p.on_u_ddot * u_ddot +
-             p.on_input_force * (k_ct_ * u + c_ct_ * u_dot) + p.on_correction.dot(f.correction_N);
-  for (int i = 0; i < m; ++i) v += p.on_eta[i] * eta[i] + p.on_eta_dot[i] * eta_dot[i];
-  return v;
-}
-
 ReducedElement::ProbeSet ReducedElement::probe_set(const std::vector<Probe>& probes) {
   ProbeSet s;
   const auto k = static_cast<Eigen::Index>(probes.size());
   const Eigen::Index m = probes.empty() ? 0 : probes[0].on_eta.size();
   s.on_eta.resize(m, k);
   s.on_eta_dot.resize(m, k);
-  s.scalars = Eigen::MatrixXd::Zero(k, 6);
+  s.scalars = Eigen::MatrixXd::Zero(k, 5);
   s.on_correction.resize(k, 3);
   for (Eigen::Index j = 0; j < k; ++j) {
     const Probe& p = probes[static_cast<std::size_t>(j)];
     s.on_eta.col(j) = p.on_eta;
     s.on_eta_dot.col(j) = p.on_eta_dot;
-    s.scalars.row(j) << p.constant, p.on_u, p.on_u_dot, p.on_u_ddot, p.on_input_force, 0.0;
+    s.scalars.row(j) << p.constant, p.on_u, p.on_u_dot, p.on_u_ddot, p.on_input_force;
     s.on_correction.row(j) = p.on_correction.transpose();
   }
   return s;

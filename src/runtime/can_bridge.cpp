@@ -119,37 +119,35 @@ void CanBridge::poll(double now_s) {
 }
 
 void CanBridge::on_sample(const StampedSample& slot) {
-  {
-    const model::Sample& s = slot.sample;
-    const std::uint64_t i = slot.index;
-    if (i % static_cast<std::uint64_t>(per_cam_state_) == 0) {
-      const PacedStatus st = loop_.status();
-      const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
-                           (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
-      const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
-      send(encoder_.cam_state(s, t.torque_Nm, t.valid), kSafety);
-    }
-    if (i % static_cast<std::uint64_t>(per_contact_) == 0)
-      for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
-    if (i % static_cast<std::uint64_t>(per_status_) == 0) {
-      const PacedStatus st = loop_.status();
-      CanStatus cs;
-      cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
-      cs.degraded = st.degraded || can_degraded_;
-      cs.degraded_reason = can_degraded_ ? 4 : static_cast<std::uint8_t>(st.degraded_reason);
-      cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
-      cs.deadline_misses = st.deadline_misses;
-      cs.solver_errors = st.solver_errors;
-      cs.ring_drops = st.ring_drops;
-      send(encoder_.status(cs), kSafety);
-    }
-    for (std::size_t k = 0; k < s.elements.size(); ++k) {
-      double a = 0.0;
-      can::CanFrame f;
-      if (decimators_[k].push(s.elements[k].valve_accel_mps2, a) &&
-          encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
-        send(f, kAccel);
-    }
+  const model::Sample& s = slot.sample;
+  const std::uint64_t i = slot.index;
+  if (i % static_cast<std::uint64_t>(per_cam_state_) == 0) {
+    const PacedStatus st = loop_.status();
+    const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
+                         (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
+    const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
+    send(encoder_.cam_state(s, t.torque_Nm, t.valid), kSafety);
+  }
+  if (i % static_cast<std::uint64_t>(per_contact_) == 0)
+    for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
+  if (i % static_cast<std::uint64_t>(per_status_) == 0) {
+    const PacedStatus st = loop_.status();
+    CanStatus cs;
+    cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
+    cs.degraded = st.degraded || can_degraded_;
+    cs.degraded_reason = can_degraded_ ? 4 : static_cast<std::uint8_t>(st.degraded_reason);
+    cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
+    cs.deadline_misses = st.deadline_misses;
+    cs.solver_errors = st.solver_errors;
+    cs.ring_drops = st.ring_drops;
+    send(encoder_.status(cs), kSafety);
+  }
+  for (std::size_t k = 0; k < s.elements.size(); ++k) {
+    double a = 0.0;
+    can::CanFrame f;
+    if (decimators_[k].push(s.elements[k].valve_accel_mps2, a) &&
+        encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
+      send(f, kAccel);
   }
 }
 

@@ -45,7 +45,7 @@ struct ReducedElementProbe {
 /// an output of all of them is two small matrix products.
 struct ReducedElementProbeSet {
   Eigen::MatrixXd on_eta, on_eta_dot;  ///< modes x probes
-  Eigen::MatrixXd scalars;             ///< probes x 6: constant, u, u', u'', input force, -
+  Eigen::MatrixXd scalars;             ///< probes x 5: constant, u, u', u'', input force
   Eigen::MatrixXd on_correction;       ///< probes x 3
   int size() const { return static_cast<int>(on_eta.cols()); }
 };
@@ -102,10 +102,8 @@ class ReducedElement {
   Forces rk4_step(double t, double h, const Input& input, Eigen::VectorXd& eta,
                   Eigen::VectorXd& eta_dot) const;
 
-  /// Valve acceleration from the modal accelerations and the input's (the dropped modes'
-  /// quasi-static share), for outputs.
-  double valve_accel(const double* eta_ddot, double u_ddot) const;
-  /// The same from coupling() accelerations and the modal state.
+  /// Valve acceleration from coupling() accelerations and the modal state: the modal part plus
+  /// the dropped modes' quasi-static share of the input.
   double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
                                    bool with_own_stiffness, double u_ddot) const;
   using Probe = ReducedElementProbe;
@@ -117,9 +115,6 @@ class ReducedElement {
   Probe velocity(int dof) const;
   /// Force of one of the chain's bilateral connections (ValveTrainElement::connections()).
   Probe connection_force(int connection) const;
-  /// A probe's value for the state and input of an evaluation that returned f.
-  double measure(const Probe& p, const double* eta, const double* eta_dot, double u, double u_dot,
-                 double u_ddot, const Forces& f) const;
   using ProbeSet = ReducedElementProbeSet;
   static ProbeSet probe_set(const std::vector<Probe>& probes);
   /// Every probe of the set into out[0 .. size) (allocation-free).
@@ -129,7 +124,6 @@ class ReducedElement {
   Eigen::VectorXd equilibrium(double u) const;
 
   const ValveTrainElement& full() const { return full_; }
-  double max_modal_damping() const { return modal_damping_.diagonal().maxCoeff(); }
 
  private:
   ValveTrainElement full_;
