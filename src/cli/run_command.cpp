@@ -8,6 +8,7 @@
 #include "engine_arguments.h"
 #include "valvetrain_hil/can/socketcan_bus.h"
 #include "valvetrain_hil/output/atomic_file.h"
+#include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
 #include "valvetrain_hil/runtime/clocks.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
@@ -22,13 +23,23 @@ namespace valvetrain_hil::cli {
 namespace {
 const char* const kHelp =
     "usage: valvetrain run CONFIG --can IFACE [--duration S] [--cam-rpm RPM] [--active In.2,Ex.2]\n"
-    "                      [--mode realtime|fast] [--log FILE.candump]\n"
+    "                      [--mode realtime|fast] [--cutoff-hz F] [--log FILE.candump] [--csv FILE.csv]\n"
     "  --can IFACE            SocketCAN interface (can0, vcan0), CAN FD\n"
     "  --duration S           wall-clock seconds to run (default: until SIGINT or SIGTERM)\n"
     "  --cam-rpm RPM          start speed until the bench speed frame takes over (default 700)\n"
     "  --active LIST          elements to drive (default: the config's active_elements)\n"
     "  --mode NAME            realtime (default, paced to the wall clock) or fast\n"
-    "  --log FILE.candump     every frame sent and received, candump -l format\n";
+    "  --cutoff-hz F          the real-time model keeps the modes below F (default 4000; lower is\n"
+    "                         cheaper: a slow CPU keeps up)\n"
+    "  --log FILE.candump     every frame sent and received, candump -l format\n"
+    "  --speed-ratio R        bench motor speed / cam speed (default 2: the motor drives the crank)\n"
+    "  --bench-timeout-ms T   bench speed frame missing this long: fallback (default 50)\n"
+    "  --fallback NAME        hold, ramp (to zero, default) or stop, when the bench speed is lost\n"
+    "  --max-backlog-ms T     overload policy: degraded when the model is this far behind the wall\n"
+    "                         clock (default 10)\n"
+    "  --max-consecutive-misses N  ... or after N ticks in a row past their deadline (default 10)\n"
+    "  --csv FILE.csv         the model samples the frames are made of (valvetrain simulate's columns)\n"
+    "  --csv-every N          every N-th sample only (default 1: all 20 000 per second)\n";
 
 using runtime::realtime_s;
 volatile std::sig_atomic_t g_stop = 0;
@@ -40,7 +51,9 @@ int run_run(const std::vector<std::string>& argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const Arguments args(argv, {"--can", "--duration", "--cam-rpm", "--active", "--mode", "--log"}, {});
+  const Arguments args(argv, {"--can", "--duration", "--cam-rpm", "--active", "--mode", "--log", "--cutoff-hz", "--csv",
+                                 "--speed-ratio", "--bench-timeout-ms", "--fallback", "--csv-every",
+                                 "--max-backlog-ms", "--max-consecutive-misses"}, {});
   if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
   if (!args.has("--can")) throw UsageError(std::string("--can IFACE is required\n") + kHelp);
   const auto loaded = load_engine_reporting(args.positional()[0]);
@@ -54,6 +67,9 @@ int run_run(const std::vector<std::string>& argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--mode: ") + e.what());
   }
+  o.overload.max_backlog_s = args.number("--max-backlog-ms", 0.0).value_or(1e3 * o.overload.max_backlog_s) * 1e-3;
+  o.overload.max_consecutive_misses = static_cast<int>(
+      args.number("--max-consecutive-misses", 0.5).value_or(o.overload.max_consecutive_misses));
   const std::string iface = *args.value("--can");
   std::unique_ptr<can::SocketCanBus> bus;
   try {
@@ -66,9 +82,19 @@ int run_run(const std::vector<std::string>& argv) {
   }
   const double w = rpm * M_PI / 30.0;
   runtime::SpeedArbiter speed(w);
+  model::RealtimeModelOptions realtime;
+  realtime.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(realtime.cutoff_hz);
   runtime::PacedSimulation loop(runtime::make_simulation(runtime::ModelKind::Realtime, loaded->engine, active,
-                                                         model::SpeedProfile::constant(w), solver::Settings()),
+                                                         model::SpeedProfile::constant(w), solver::Settings(),
+                                                         realtime),
                                 speed, o);
+  std::unique_ptr<output::CsvSink> csv;
+  if (args.has("--csv")) {
+    csv = std::make_unique<output::CsvSink>(*args.value("--csv"),
+                                            static_cast<int>(args.number("--csv-every", 0.5).value_or(1.0)));
+    csv->begin(loop.layout(), output::make_provenance(loop.layout(), args.positional()[0], loaded->content_sha256,
+                                                      loaded->engine.name, o.sample_rate_hz, "realtime"));
+  }
   std::unique_ptr<output::AtomicFile> log_file;
   std::FILE* log = nullptr;
   if (args.has("--log")) {
@@ -79,35 +105,73 @@ int run_run(const std::vector<std::string>& argv) {
       return 1;
     }
   }
-  runtime::CanBridge bridge(loop, speed, *bus, runtime::CanBridgeOptions(), [&](const can::CanFrame& f, bool sent) {
+  runtime::CanBridgeOptions bridge_options;
+  auto& bench = bridge_options.bench_speed;
+  bench.motor_per_cam = args.number("--speed-ratio", 1e-6).value_or(bench.motor_per_cam);
+  bench.timeout_s = args.number("--bench-timeout-ms", 1.0).value_or(1e3 * bench.timeout_s) * 1e-3;
+  if (const auto f = args.value("--fallback")) {
+    if (*f == "hold")
+      bench.fallback = runtime::BenchSpeedFallback::HoldLast;
+    else if (*f == "ramp")
+      bench.fallback = runtime::BenchSpeedFallback::RampToZero;
+    else if (*f == "stop")
+      bench.fallback = runtime::BenchSpeedFallback::Stop;
+    else
+      throw UsageError("--fallback '" + *f + "': expected hold, ramp or stop");
+  }
+  runtime::CanBridge bridge(loop, speed, *bus, bridge_options, [&](const can::CanFrame& f, bool sent) {
     if (log) write_candump_line(log, sent ? realtime_s() : f.receive_time_s, iface, f);
   });
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  const double started = realtime_s();
   const auto report = loop.start();
   for (const auto& r : report.refused) std::fprintf(stderr, "valvetrain run: real-time set-up refused: %s\n", r.c_str());
   std::fprintf(stderr, "valvetrain run: %zu element(s) on %s, %s mode\n", active.size(), iface.c_str(),
                runtime::to_string(o.mode));
+  // The samples go to the bus and, with --csv, to the file: the same ones.
+  auto drain = [&] {
+    bridge.receive(realtime_s());
+    auto& ring = loop.ring();
+    for (std::size_t n = ring.size(); n > 0; --n) {  // what is there now: a slow consumer still returns
+      const runtime::StampedSample* slot = ring.consumer_slot();
+      if (!slot) break;
+      bridge.on_sample(*slot);
+      if (csv) csv->write(slot->sample);
+      ring.pop();
+    }
+  };
   const double t0 = realtime_s();
   while (!g_stop && (duration <= 0.0 || realtime_s() - t0 < duration)) {
-    bridge.poll(realtime_s());
+    drain();
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   loop.stop();
-  bridge.poll(realtime_s());
+  const double wall = realtime_s() - started;
+  drain();
+  if (csv) csv->finish();
   const auto st = loop.status();
   const auto& c = bridge.counts();
   const auto& b = bridge.bench_speed().counts();
-  std::printf("valvetrain run: model time %.3f s, deadline misses %llu, ring drops %llu\n", st.model_time_s,
-              static_cast<unsigned long long>(st.deadline_misses), static_cast<unsigned long long>(st.ring_drops));
-  std::printf("  frames sent %llu, back-pressure %llu, bus down %llu; received %llu, error frames %llu\n",
+  std::printf("valvetrain run: model time %.3f s in %.3f s wall time, deadline misses %llu, ring drops %llu\n",
+              st.model_time_s, wall, static_cast<unsigned long long>(st.deadline_misses),
+              static_cast<unsigned long long>(st.ring_drops));
+  std::printf("  frames sent %llu, back-pressure %llu, dropped %llu, bus down %llu; received %llu, error frames %llu, "
+              "commands %llu\n",
               static_cast<unsigned long long>(c.sent), static_cast<unsigned long long>(c.backpressure),
-              static_cast<unsigned long long>(c.bus_down), static_cast<unsigned long long>(c.received),
-              static_cast<unsigned long long>(c.error_frames));
+              static_cast<unsigned long long>(c.dropped), static_cast<unsigned long long>(c.bus_down),
+              static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.error_frames),
+              static_cast<unsigned long long>(c.commands));
   std::printf("  bench speed: %llu accepted, %llu bad CRC, %llu bad counter, %llu wrong length, %llu timeouts\n",
               static_cast<unsigned long long>(b.accepted), static_cast<unsigned long long>(b.bad_crc),
               static_cast<unsigned long long>(b.bad_counter), static_cast<unsigned long long>(b.wrong_length),
               static_cast<unsigned long long>(b.timeouts));
+  const auto bench_state = bridge.bench_speed().state();
+  std::printf("  bench speed at the end: %s; socket reopened %llu time(s)\n",
+              bench_state == runtime::BenchSpeedInput::State::Fresh  ? "fresh"
+              : bench_state == runtime::BenchSpeedInput::State::Lost ? "lost"
+                                                                       : "never seen",
+              static_cast<unsigned long long>(bus->reopens()));
   if (log) {
     const bool ok = std::fclose(log) == 0;
     if (!ok) {

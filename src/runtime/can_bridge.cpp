@@ -111,8 +111,12 @@ void CanBridge::receive(double now_s) {
 
 void CanBridge::poll(double now_s) {
   receive(now_s);
+  // What is there now, not what arrives meanwhile: a consumer slower than the loop still
+  // returns (the ring counts the drops) instead of draining forever.
   auto& ring = loop_.ring();
-  while (const StampedSample* slot = ring.consumer_slot()) {
+  for (std::size_t n = ring.size(); n > 0; --n) {
+    const StampedSample* slot = ring.consumer_slot();
+    if (!slot) break;
     on_sample(*slot);
     ring.pop();
   }

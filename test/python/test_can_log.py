@@ -2,26 +2,13 @@
 DBC and decodes every frame of the log; the signals must equal the CSV the same run wrote
 (within the signal's resolution), counters must step by one, CRCs (computed here, by our own
 Python CRC-8 SAE J1850) must hold, and the cycle times must be the DBC's GenMsgCycleTime."""
-import re
-
 import numpy as np
 import pytest
 
+from can_check import DATA_IDS, crc8_j1850, decimator_output, parse_candump
 from conftest import CONFIG, SOURCE_DIR, STAMP_ORIGIN, run_valvetrain
 
 cantools = pytest.importorskip("cantools")
-
-LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3})##([0-9A-F])([0-9A-F]*)$")
-DATA_IDS = {0x100: 0x01, 0x1F0: 0x02}
-
-
-def crc8_j1850(data_id, payload):
-    crc = 0xFF
-    for byte in [data_id, *payload]:
-        crc ^= byte
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
 
 
 @pytest.fixture(scope="module")
@@ -33,10 +20,9 @@ def can_run(tmp_path_factory):
                    check=True)
     db = cantools.database.load_file(str(SOURCE_DIR / "config" / "valvetrain_hil.dbc"))
     frames = []
-    for line in log.read_text().splitlines():
-        m = LINE.match(line)
-        assert m, f"not a candump -l FD line: {line!r}"
-        frames.append((float(m.group(1)), int(m.group(3), 16), bytes.fromhex(m.group(5))))
+    for t, _, frame_id, fd, data in parse_candump(log.read_text()):
+        assert fd, f"0x{frame_id:03X}: every frame we send is CAN FD"
+        frames.append((t, frame_id, data))
     lines = [l for l in csv.read_text().splitlines() if not l.startswith("#")]
     head = lines[0].split(",")
     table = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
@@ -112,6 +98,15 @@ def test_accelerometer_frames_are_contiguous_at_10_khz(can_run):
     assert all(b - a == 20 for a, b in zip(indices, indices[1:]))
     stamps = np.array([t for t, _ in frames])
     assert np.allclose(np.diff(stamps), 0.002, atol=1e-6)
+    # The samples are the decimator's output of the CSV's valve acceleration (the filter
+    # written again in can_check.py from its formula), within the 0.2 m/s^2 resolution.
+    expected = decimator_output(can_run["csv"]["In.2.valve_accel_mps2"])
+    for _, data in frames:
+        s = msg.decode(data, decode_choices=False)
+        batch = expected[s["first_sample_index"]:s["first_sample_index"] + s["sample_count"]]
+        assert s["saturated"] == int(np.any((batch < -6553.6) | (batch > 6553.4)))
+        for j, a in enumerate(np.clip(batch, -6553.6, 6553.4)):
+            assert abs(s[f"sample_{j:02d}"] - a) <= 0.1 + 1e-6 * abs(a)
 
 
 def test_run_on_an_interface_that_cannot_be_opened_says_why(tmp_path):

@@ -1,0 +1,289 @@
+"""The SocketCAN path on a real kernel CAN stack: a qemu VM (TCG) boots Debian's kernel with an
+initramfs (scripts/vm/build_image.sh) holding the CAN modules, can-utils and `valvetrain run`,
+runs every scenario of scripts/vm/scenario.sh on vcan0 in one boot and hands its files back
+over the serial console. Here, on the host, cantools decodes the recorded bus against our DBC
+and every check is made: signals against the CSV of the same run, cycle times, counters and
+CRCs; the bench speed followed, bad frames counted, the fallback and the safe torque on loss;
+back-pressure from a tbf qdisc; the interface taken down and up, removed and re-added.
+
+Where qemu or the kernel package is not to be had the module is skipped, saying why, except
+with CI=true, where that is a failure."""
+import base64
+import io
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import tarfile
+
+import numpy as np
+import pytest
+
+from can_check import DATA_IDS, candump_line, crc8_j1850, parse_candump, protected
+from conftest import CONFIG, SOURCE_DIR, VALVETRAIN
+
+cantools = pytest.importorskip("cantools")
+
+VM_DIR = pathlib.Path(os.environ.get("VT_VM_DIR", SOURCE_DIR / "build" / "vm"))
+# What the emulated CPU keeps up with: one element at a 3 kHz cut-off (at 4 kHz it runs at
+# about 0.9 times real time; below 2.5 kHz the real-time model is unstable, README).
+CUTOFF_HZ = 3000
+BENCH_PERIOD_S = 0.005
+
+
+def unavailable(why):
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"CAN VM test cannot run, and CI=true makes that a failure: {why}")
+    pytest.skip(f"CAN VM test skipped: {why}")
+
+
+def bench_speed_log(db):
+    """The bench drive's frames as canplayer plays them: 1 s at 1400 r/min (cam 700), a ramp to
+    1800 (cam 900) over 1 s, 0.5 s held; 5 frames with a bad CRC, 5 with a counter that skips
+    one; 0.5 s valid again at 1800; then nothing."""
+    lines, t, counter = [], 0.0, 0
+
+    def frame(rpm, bad_crc=False, skip=False):
+        nonlocal t, counter
+        counter = (counter + (2 if skip else 1)) % 16
+        data = bytearray(protected(db, "bench_speed", counter, DATA_IDS[0x200], speed_valid=1, motor_speed=rpm))
+        if bad_crc:
+            data[0] ^= 0x5A
+        lines.append(candump_line(1000.0 + t, "vcan0", 0x200, bytes(data)))
+        t += BENCH_PERIOD_S
+
+    n = int(round(1.0 / BENCH_PERIOD_S))
+    for _ in range(n):
+        frame(1400.0)
+    for i in range(n):
+        frame(1400.0 + 400.0 * (i + 1) / n)
+    for _ in range(n // 2):
+        frame(1800.0)
+    for _ in range(5):
+        frame(1800.0, bad_crc=True)
+    for _ in range(5):
+        frame(1800.0, skip=True)
+    for _ in range(n // 2):
+        frame(1800.0)
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="module")
+def vm(tmp_path_factory):
+    if not shutil.which("qemu-system-x86_64"):
+        unavailable("qemu-system-x86_64 is not installed (make deps installs qemu-system-x86)")
+    if not pathlib.Path(VALVETRAIN).exists():
+        unavailable(f"{VALVETRAIN} is not built")
+    build = subprocess.run([str(SOURCE_DIR / "scripts/vm/build_image.sh"), str(VM_DIR), VALVETRAIN, str(CONFIG)],
+                           capture_output=True, text=True, timeout=600)
+    if build.returncode != 0:
+        unavailable(f"the VM image could not be built: {build.stderr.strip()}")
+    db = cantools.database.load_file(str(SOURCE_DIR / "config" / "valvetrain_hil.dbc"))
+    stage = tmp_path_factory.mktemp("vm_scenario")
+    (stage / "scenario").mkdir()
+    shutil.copy(SOURCE_DIR / "scripts/vm/scenario.sh", stage / "scenario" / "run.sh")
+    (stage / "scenario" / "bench_speed.log").write_text(bench_speed_log(db))
+    (stage / "scenario" / "cutoff_hz").write_text(f"{CUTOFF_HZ}\n")
+    scenario_cpio = subprocess.run("find . | cpio -o -H newc --quiet", shell=True, cwd=stage, capture_output=True,
+                                   check=True).stdout
+    initrd = stage / "initrd.cpio"
+    initrd.write_bytes((VM_DIR / "base.cpio").read_bytes() + scenario_cpio)
+    cmd = ["qemu-system-x86_64", "-accel", "tcg", "-cpu", "qemu64", "-smp", "2", "-m", "1024",
+           "-kernel", str(VM_DIR / "vmlinuz"), "-initrd", str(initrd),
+           "-append", "console=ttyS0 quiet panic=-1", "-nographic", "-no-reboot", "-monitor", "none",
+           "-serial", "stdio"]
+    try:
+        p = subprocess.run(cmd, capture_output=True, timeout=240)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the CAN VM did not finish within 240 s")
+    serial = p.stdout.decode(errors="replace").replace("\r", "")
+    if "VM-READY" not in serial:
+        unavailable(f"the VM did not boot (qemu exit {p.returncode}): {p.stderr.decode(errors='replace')[-400:]}"
+                    f"{serial[-400:]}")
+    assert "VM-ERROR" not in serial, serial[:2000]
+    m = re.search(r"VM-RESULTS-BEGIN\n(.*?)VM-RESULTS-END", serial, re.S)
+    assert m, f"no results on the serial console:\n{serial[-2000:]}"
+    out = VM_DIR / "last_results"  # kept for a look after the test (run.log: the scenario's own output)
+    shutil.rmtree(out, ignore_errors=True)
+    with tarfile.open(fileobj=io.BytesIO(base64.b64decode(m.group(1))), mode="r:gz") as tar:
+        tar.extractall(out)
+    assert re.search(r"VM-SCENARIO-RC 0", serial), (out / "run.log").read_text()[-3000:]
+    return {"db": db, "out": out, "serial": serial}
+
+
+def text(vm, name):
+    return (vm["out"] / name).read_text()
+
+
+def counts(vm, name):
+    """The numbers `valvetrain run` printed at its end."""
+    t = text(vm, name)
+    pick = lambda pattern: float(re.search(pattern, t).group(1))  # noqa: E731
+    return {"model_time": pick(r"model time ([\d.]+) s"), "wall": pick(r"in ([\d.]+) s wall time"), "misses": pick(r"deadline misses (\d+)"),
+            "sent": pick(r"frames sent (\d+)"), "backpressure": pick(r"back-pressure (\d+)"),
+            "dropped": pick(r"dropped (\d+)"), "bus_down": pick(r"bus down (\d+)"),
+            "accepted": pick(r"(\d+) accepted"), "bad_crc": pick(r"(\d+) bad CRC"),
+            "bad_counter": pick(r"(\d+) bad counter"), "timeouts": pick(r"(\d+) timeouts"),
+            "reopens": pick(r"reopened (\d+) time"), "text": t}
+
+
+def ours(vm, name, frame_id=None):
+    frames = [f for f in parse_candump(text(vm, name)) if f[2] < 0x200]
+    return [f for f in frames if frame_id is None or f[2] == frame_id]
+
+
+def csv_table(path):
+    lines = [l for l in path.read_text().splitlines() if not l.startswith("#")]
+    head = lines[0].split(",")
+    table = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    return {h: table[:, i] for i, h in enumerate(head)}
+
+
+# --- 1: what the simulator sends, recorded by candump on the kernel's vcan0 -------------------
+
+def test_the_run_is_paced_and_falling_behind_is_reported(vm, record_property):
+    """Paced to the VM's wall clock; where the emulated CPU cannot keep up, deadline misses are
+    counted and the status frame says degraded (backlog or misses), by the default policy."""
+    c = counts(vm, "traffic.txt")
+    factor = c["model_time"] / c["wall"]
+    record_property("vm_real_time_factor", f"{factor:.3f}")
+    assert 0.5 < factor < 1.02, c["text"]
+    assert c["backpressure"] == 0 and c["bus_down"] == 0
+    status = [vm["db"].get_message_by_name("vt_status").decode(f[4], decode_choices=False)
+              for f in ours(vm, "traffic.candump", 0x1F0)]
+    assert status[-1]["deadline_misses"] == min(c["misses"], 65535) or c["misses"] > status[-1]["deadline_misses"]
+    if factor < 0.98:
+        assert c["misses"] > 0
+        assert status[-1]["degraded"] == 1 and status[-1]["degraded_reason"] in (1, 2), status[-1]
+
+
+def test_every_signal_equals_the_csv_of_the_same_run(vm):
+    """The CSV holds every 20th sample (1 kHz: the emulated CPU formats no more): the samples
+    of the cam state and contact frames. The accelerometer samples against the filtered model
+    signal are checked on the host (test_can_log.py); here, that their stream is contiguous."""
+    db, csv = vm["db"], csv_table(vm["out"] / "traffic.csv")
+    frames = ours(vm, "traffic.candump")
+    state_msg = db.get_message_by_name("vt_cam_state")
+    contact_msg = db.get_message_by_name("vt_contact_in_2")
+    accel_msg = db.get_message_by_name("vt_accel_in_2")
+    row = None
+    checked = {0x100: 0, 0x112: 0, 0x122: 0}
+    accel_index = []
+    for _, iface, frame_id, fd, data in frames:
+        assert iface == "vcan0" and fd
+        if frame_id == 0x100:
+            s = state_msg.decode(data, decode_choices=False)
+            row = int(round(s["model_time"] * 1000))
+            assert abs(s["model_time"] - csv["time_s"][row]) <= 1e-6
+            angle = np.degrees(csv["cam_angle_rad"][row]) % 360.0
+            assert min(abs(s["cam_angle"] - angle), 360.0 - abs(s["cam_angle"] - angle)) <= 0.005 + 1e-9
+            assert abs(s["cam_speed"] - csv["cam_speed_rad_s"][row]) <= 0.005 + 1e-9
+        elif frame_id == 0x112:  # sent right after the cam state of the same sample
+            s = contact_msg.decode(data, decode_choices=False)
+            assert row is not None and row % 5 == 0
+            assert abs(s["normal_force"] - csv["In.2.normal_force_N"][row]) <= 0.1 + 1e-9
+            assert abs(s["friction_force"] - csv["In.2.friction_force_N"][row]) <= 0.1 + 1e-9
+            assert abs(s["cam_torque"] - csv["In.2.cam_torque_Nm"][row]) <= 0.005 + 1e-9
+            film = csv["In.2.film_thickness_m"][row]
+            assert data[6:8] == b"\xff\xff" if np.isnan(film) else abs(s["film_thickness"] - film) <= 5e-9 + 1e-15
+        elif frame_id == 0x122:
+            accel_index.append(accel_msg.decode(data, decode_choices=False)["first_sample_index"])
+        else:
+            continue
+        checked[frame_id] += 1
+    n = counts(vm, "traffic.txt")["model_time"] * 1000  # cam states the run's model time makes
+    assert checked[0x100] >= n - 2 and checked[0x112] >= n / 5 - 2 and checked[0x122] >= n / 2 - 40, checked
+    assert all(b - a == 20 for a, b in zip(accel_index, accel_index[1:]))
+
+
+def test_cycle_times_counters_and_crcs_on_the_bus(vm):
+    db = vm["db"]
+    c = counts(vm, "traffic.txt")
+    for frame_id in (0x100, 0x112, 0x122, 0x1F0):
+        frames = ours(vm, "traffic.candump", frame_id)
+        stamps = np.array([f[0] for f in frames])
+        cycle = db.get_message_by_frame_id(frame_id).cycle_time / 1000.0
+        # On the VM's wall clock the frames come at the cycle time over the run's real-time
+        # factor (they follow the model time, below); the mean interval holds it.
+        wall_cycle = cycle * c["wall"] / c["model_time"]
+        assert abs((stamps[-1] - stamps[0]) / (len(stamps) - 1) - wall_cycle) <= 0.05 * wall_cycle, hex(frame_id)
+        if frame_id in DATA_IDS:
+            msg = db.get_message_by_frame_id(frame_id)
+            last = None
+            for _, _, _, _, data in frames:
+                s = msg.decode(data, decode_choices=False)
+                assert s["crc"] == crc8_j1850(DATA_IDS[frame_id], data[1:])
+                assert last is None or s["alive_counter"] == (last + 1) % 16
+                last = s["alive_counter"]
+    model_times = [vm["db"].get_message_by_frame_id(0x100).decode(f[4])["model_time"]
+                   for f in ours(vm, "traffic.candump", 0x100)]
+    assert np.allclose(np.diff(model_times), 0.001, atol=1e-6)
+
+
+def test_our_candump_log_equals_the_kernels(vm):
+    """`--log` writes what was sent as candump -l: the same frames candump recorded."""
+    mine = [(f[2], f[4]) for f in ours(vm, "traffic_ours.candump")]
+    kernel = [(f[2], f[4]) for f in ours(vm, "traffic.candump")]
+    assert mine == kernel[:len(mine)] and len(kernel) - len(mine) <= 2
+
+
+# --- 2: the bench's speed frames, played by canplayer ----------------------------------------
+
+def test_bench_speed_is_followed_bad_frames_counted_then_fallback(vm):
+    db = vm["db"]
+    c = counts(vm, "bench.txt")
+    assert c["bad_crc"] == 5, c["text"]
+    # A counter that skips one is wrong (5); the valid frame after the last skip steps by one
+    # from it and is taken (the check follows the sender's counter, accepted or not).
+    assert c["bad_counter"] == 5, c["text"]
+    assert c["timeouts"] == 1, c["text"]
+    assert c["accepted"] == 2 * 200 + 100 + 100, c["text"]
+    msg = db.get_message_by_name("vt_cam_state")
+    states = [msg.decode(f[4], decode_choices=False) for f in ours(vm, "bench.candump", 0x100)]
+    speed = np.array([s["cam_speed"] for s in states])
+    valid = np.array([s["drive_torque_valid"] for s in states])
+    torque = np.array([s["drive_torque"] for s in states])
+    w700, w900 = 700 * np.pi / 30, 900 * np.pi / 30
+    assert abs(speed[0] - 500 * np.pi / 30) < 0.01  # --cam-rpm 500 until the bench speaks
+    assert np.any(np.abs(speed - w700) < 0.01), "the 1400 r/min motor speed (cam 700) is followed"
+    assert np.any(np.abs(speed - w900) < 0.01), "the ramp to 1800 r/min (cam 900) is followed"
+    # After the last frame: lost after the 100 ms timeout, the speed ramps down to zero, the
+    # torque goes to its safe value with the valid flag cleared, and the status says why.
+    lost = np.flatnonzero(valid == 0)
+    assert lost.size > 0 and np.all(valid[lost[0]:] == 0)
+    assert np.all(valid[:lost[0]] == 1) and speed[lost[0]] > w900 - 0.02, "valid until the bench's frames stop"
+    assert np.all(torque[lost[0] + 50:] == 0.0), "safe torque (0 N m) after the ramp-down of the filter"
+    assert speed[-1] < speed[lost[0]] - 1.0 and np.all(np.diff(speed[lost[0]:]) <= 0.005)
+    status = [db.get_message_by_name("vt_status").decode(f[4], decode_choices=False)
+              for f in ours(vm, "bench.candump", 0x1F0)]
+    assert status[-1]["degraded"] == 1 and status[-1]["degraded_reason"] == 4
+
+
+# --- 3: back-pressure and the interface going away ------------------------------------------
+
+def test_backpressure_from_a_tbf_qdisc_is_counted_and_safety_frames_go_first(vm):
+    c = counts(vm, "backpressure.txt")
+    assert c["backpressure"] > 0 and c["dropped"] > 0, c["text"]
+    assert c["model_time"] / c["wall"] > 0.5, "the simulator keeps running"
+    frames = ours(vm, "backpressure.candump")
+    made = c["model_time"] * 1000  # cam state frames the run made; 1/5 as many contacts, 1/2 accelerometers
+    delivered = {i: sum(1 for f in frames if f[2] == i) / made for i in (0x100, 0x112, 0x122)}
+    # The bucket passes less than the run makes: the cam state frames nearly all, the
+    # accelerometers (lowest priority) what is left.
+    assert delivered[0x100] >= 0.95, delivered
+    assert delivered[0x122] < 0.5 * 0.7, delivered
+
+
+def test_interface_down_up_and_removed_readded_is_survived(vm):
+    c = counts(vm, "downup.txt")
+    assert c["bus_down"] > 0 and c["reopens"] >= 2, c["text"]
+    assert c["model_time"] / c["wall"] > 0.5, "the simulator kept running throughout"
+    msg = vm["db"].get_message_by_name("vt_cam_state")
+    for name in ("after_up.candump", "after_readd.candump"):
+        times = [msg.decode(f[4])["model_time"] for f in ours(vm, name, 0x100)]
+        assert len(times) > 100, f"{name}: frames flow again"
+        # In order; what could not be sent while the socket was being reopened (every 0.5 s)
+        # is a gap, and then the stream is contiguous again.
+        assert np.all(np.diff(times) > 0)
+        assert np.allclose(np.diff(times[-100:]), 0.001, atol=1e-6)
