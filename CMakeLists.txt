@@ -92,7 +92,7 @@ target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED
 
 find_package(Threads REQUIRED)
 add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp
-  src/runtime/can_frames.cpp src/runtime/can_bridge.cpp)
+  src/runtime/can_frames.cpp src/runtime/can_bridge.cpp src/runtime/can_profile.cpp)
 target_include_directories(vt_runtime PUBLIC include)
 target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threads)
 
@@ -127,7 +127,8 @@ add_dependencies(simulator_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
-  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp)
+  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/can_arguments.cpp
+  src/cli/bus_load_command.cpp)
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 
@@ -185,6 +186,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_can_bridge test/test_can_bridge.cpp)
   target_link_libraries(test_can_bridge vt_config vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_can_bridge PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_can_profile test/test_can_profile.cpp)
+  target_link_libraries(test_can_profile vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_can_frames test/test_can_frames.cpp)
   target_link_libraries(test_can_frames vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)

@@ -1,13 +1,15 @@
 <!-- The simulator with its CAN side for a test bench:
        roslaunch valvetrain_hil bench.launch can_interface:=can0
-     Frames: config/valvetrain_hil.dbc (CAN FD). The interface's bitrates are set where the
-     interface is brought up, e.g. for the default profile (1 Mbit/s nominal, 5 Mbit/s data):
+     Frames: config/valvetrain_hil.dbc. The interface's bitrates are set where the interface is
+     brought up, for the default profile (CAN FD, 1 Mbit/s nominal, 5 Mbit/s data):
        ip link set can0 type can bitrate 1000000 dbitrate 5000000 fd on && ip link set can0 up
+     and for bitrate_profile:=classic (500 kbit/s, its own rates and classic frames):
+       ip link set can0 type can bitrate 500000 && ip link set can0 up
      An interface that is missing or down is reported (status can_state, /diagnostics) and
      retried every 2 s; the ROS outputs go on. README, "CAN interface". -->
 <launch>
   <arg name="can_interface" default="can0" doc="SocketCAN interface"/>
-  <arg name="bitrate_profile" default="fd" doc="fd (1 / 5 Mbit/s); the interface is configured with ip link (above)"/>
+  <arg name="bitrate_profile" default="fd" doc="fd (1 / 5 Mbit/s) or classic (500 kbit/s); the interface is configured with ip link (above)"/>
   <arg name="motor_per_cam" default="2.0" doc="bench motor speed / cam speed (2 when the motor drives the crank)"/>
   <arg name="bench_speed_timeout_s" default="0.05" doc="bench speed watchdog"/>
   <arg name="fallback" default="ramp_to_zero" doc="on bench speed loss: hold_last | ramp_to_zero | stop"/>
@@ -24,6 +26,7 @@
   </include>
   <group ns="$(arg ns)">
     <param name="simulator/can/interface" value="$(arg can_interface)"/>
+    <param name="simulator/can/profile" value="$(arg bitrate_profile)"/>
     <param name="simulator/can/motor_per_cam" value="$(arg motor_per_cam)"/>
     <param name="simulator/can/bench_speed_timeout_s" value="$(arg bench_speed_timeout_s)"/>
     <param name="simulator/can/fallback" value="$(arg fallback)"/>

@@ -73,7 +73,7 @@ TEST(CanBridge, SendsEveryFrameAtItsCycleTime) {
   EXPECT_TRUE(in_order);  // one cam-state frame per millisecond of model time, none lost
   EXPECT_NEAR(n[VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID], t_end * 1000, 2);
   EXPECT_NEAR(n[VALVETRAIN_HIL_VT_CONTACT_IN_2_FRAME_ID], t_end * 200, 2);
-  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_ACCEL_IN_2_FRAME_ID], t_end * 500, 3);
+  EXPECT_NEAR(n[VALVETRAIN_HIL_VT_ACCEL_IN_2_FRAME_ID], t_end * 10000.0 / kFdAccelBatch, 3);
   EXPECT_NEAR(n[VALVETRAIN_HIL_VT_STATUS_FRAME_ID], t_end * 10, 1.5);
   EXPECT_EQ(n[VALVETRAIN_HIL_VT_CONTACT_EX_2_FRAME_ID], 0);  // not active
   EXPECT_EQ(rig.bridge->counts().backpressure, 0u);

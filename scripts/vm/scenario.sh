@@ -27,10 +27,10 @@ $B/canplayer -I bench_speed.log
 wait $vt
 stop_recording $rec
 
-say "3 back-pressure: a token bucket passing two thirds of our traffic"
-$B/tc qdisc add dev vcan0 root tbf rate 600kbit burst 4kb limit 8kb
+say "3 back-pressure: a token bucket passing less than we send (cam state at 100 Hz always fits)"
+$B/tc qdisc add dev vcan0 root tbf rate 100kbit burst 4kb limit 8kb
 recording backpressure.candump; rec=$!
-$VT --duration 2 >/out/backpressure.txt 2>&1
+$VT --duration 2 --cam-state-hz 100 >/out/backpressure.txt 2>&1
 stop_recording $rec
 $B/tc qdisc del dev vcan0 root
 
@@ -44,4 +44,8 @@ $B/ip link del vcan0; sleep 1
 $B/ip link add dev vcan0 type vcan && $B/ip link set vcan0 mtu 72 && $B/ip link set vcan0 up
 recording after_readd.candump; rec=$!; sleep 1; stop_recording $rec
 wait $vt
+say "5 the classic CAN profile"
+recording classic.candump; rec=$!
+$VT --can-profile classic --duration 2 >/out/classic.txt 2>&1
+stop_recording $rec
 say "done"

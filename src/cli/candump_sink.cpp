@@ -5,8 +5,8 @@
 
 namespace valvetrain_hil::cli {
 
-CandumpSink::CandumpSink(const std::string& path, std::string interface)
-    : file_(path), interface_(std::move(interface)) {}
+CandumpSink::CandumpSink(const std::string& path, std::string interface, runtime::CanProfile profile)
+    : file_(path), interface_(std::move(interface)), profile_(profile) {}
 
 CandumpSink::~CandumpSink() {
   if (out_) std::fclose(out_);
@@ -15,20 +15,11 @@ CandumpSink::~CandumpSink() {
 void CandumpSink::begin(const model::OutputLayout& layout, const output::Provenance& p) {
   out_ = std::fopen(file_.temporary_path().c_str(), "w");
   if (!out_) throw std::runtime_error("cannot create " + file_.temporary_path());
-  encoder_ = std::make_unique<runtime::CanFrameEncoder>(layout);
+  encoder_ = std::make_unique<runtime::CanFrameEncoder>(layout, profile_.kind);
   origin_ = p.model_time_origin_s;
   sample_rate_ = p.sample_rate_hz;
-  const auto every = [&](double rate_hz) {
-    const double n = sample_rate_ / rate_hz;
-    if (n < 1.0 || std::abs(n - std::round(n)) > 1e-9)
-      throw std::invalid_argument("a CAN log needs a sample rate that is a multiple of " + std::to_string(rate_hz) + " Hz");
-    return static_cast<int>(std::lround(n));
-  };
-  per_cam_state_ = every(1000.0);
-  per_contact_ = every(200.0);
-  per_status_ = every(10.0);
-  per_accel_ = every(10000.0);
-  decimators_.assign(layout.element_names.size(), runtime::Decimator(per_accel_));
+  cadence_ = runtime::can_cadence(profile_, sample_rate_);
+  decimators_.assign(layout.element_names.size(), runtime::Decimator::anti_alias(cadence_.accel_decimation));
 }
 
 void write_candump_line(std::FILE* out, double stamp_s, const std::string& interface, const can::CanFrame& f) {
@@ -40,16 +31,20 @@ void write_candump_line(std::FILE* out, double stamp_s, const std::string& inter
 void CandumpSink::line(double t, const can::CanFrame& f) { write_candump_line(out_, origin_ + t, interface_, f); }
 
 void CandumpSink::write(const model::Sample& s) {
-  if (index_ % static_cast<unsigned long long>(per_cam_state_) == 0) line(s.time_s, encoder_->cam_state(s));
-  if (index_ % static_cast<unsigned long long>(per_contact_) == 0)
+  const auto due = [&](int every) { return index_ % static_cast<unsigned long long>(every) == 0; };
+  if (due(cadence_.cam_state)) {
+    line(s.time_s, encoder_->cam_state(s));
+    if (profile_.kind == runtime::CanBusKind::Classic) line(s.time_s, encoder_->cam_time());
+  }
+  if (due(cadence_.contact))
     for (std::size_t k = 0; k < s.elements.size(); ++k) line(s.time_s, encoder_->contact(s, k));
-  if (index_ % static_cast<unsigned long long>(per_status_) == 0) line(s.time_s, encoder_->status(runtime::CanStatus()));
+  if (due(cadence_.status)) line(s.time_s, encoder_->status(runtime::CanStatus()));
   for (std::size_t k = 0; k < s.elements.size(); ++k) {
     double a = 0.0;
     if (!decimators_[k].push(s.elements[k].valve_accel_mps2, a)) continue;
-    const std::uint64_t index10k = index_ / static_cast<unsigned long long>(per_accel_);
+    const std::uint64_t index = index_ / static_cast<unsigned long long>(cadence_.accel_decimation);
     can::CanFrame f;
-    if (encoder_->accelerometer(k, index10k, a, f)) line(s.time_s, f);
+    if (encoder_->accelerometer(k, index, a, f)) line(s.time_s, f);
   }
   ++index_;
 }

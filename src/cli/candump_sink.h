@@ -1,6 +1,6 @@
 // `valvetrain simulate --out run.candump`: the frames the simulator would send on the bench bus
-// for this run (config/valvetrain_hil.dbc, default FD rates: cam state 1 kHz, contacts 200 Hz,
-// accelerometers 10 kHz after the anti-alias decimator, status 10 Hz), in `candump -l` format
+// for this run (config/valvetrain_hil.dbc, at the profile's rates: FD by default, cam state
+// 1 kHz, contacts 200 Hz, accelerometers 10 kHz after the anti-alias decimator, status 10 Hz), in `candump -l` format
 // stamped origin + model time, so `canplayer` replays it and cantools decodes it.
 #pragma once
 
@@ -22,7 +22,8 @@ void write_candump_line(std::FILE* out, double stamp_s, const std::string& inter
 class CandumpSink : public output::SampleSink {
  public:
   /// @param interface the interface name written in each line (candump's second field)
-  CandumpSink(const std::string& path, std::string interface = "vcan0");
+  CandumpSink(const std::string& path, std::string interface = "vcan0",
+              runtime::CanProfile profile = runtime::CanProfile::fd());
   ~CandumpSink() override;
   void begin(const model::OutputLayout& layout, const output::Provenance& p) override;
   void write(const model::Sample& s) override;
@@ -37,7 +38,8 @@ class CandumpSink : public output::SampleSink {
   std::vector<runtime::Decimator> decimators_;
   double origin_ = 0.0, sample_rate_ = 0.0;
   unsigned long long index_ = 0;
-  int per_cam_state_ = 1, per_contact_ = 1, per_status_ = 1, per_accel_ = 2;
+  runtime::CanProfile profile_;
+  runtime::CanCadence cadence_;
 };
 
 }  // namespace valvetrain_hil::cli

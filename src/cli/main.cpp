@@ -21,6 +21,8 @@ const char* kUsage =
     "  run CONFIG --can IFACE [--duration S] [--log FILE.candump]\n"
     "                           the real-time model paced to the wall clock on a CAN bus,\n"
     "                           without ROS (run --help)\n"
+    "  bus-load [--can-profile fd|classic] [--elements N]\n"
+    "                           expected CAN bus load of our frames (bus-load --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     if (command == "simulate") return cli::run_simulate(args);
     if (command == "modes") return cli::run_modes(args);
     if (command == "run") return cli::run_run(args);
+    if (command == "bus-load") return cli::run_bus_load(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

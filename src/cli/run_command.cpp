@@ -3,6 +3,7 @@
 // frames of config/valvetrain_hil.dbc (runtime::CanBridge); the bench's speed and commands come
 // back. Stops after --duration or at SIGINT / SIGTERM, printing what was sent and received.
 #include "arguments.h"
+#include "can_arguments.h"
 #include "candump_sink.h"
 #include "commands.h"
 #include "engine_arguments.h"
@@ -21,7 +22,7 @@
 namespace valvetrain_hil::cli {
 
 namespace {
-const char* const kHelp =
+const std::string kHelp = std::string(
     "usage: valvetrain run CONFIG --can IFACE [--duration S] [--cam-rpm RPM] [--active In.2,Ex.2]\n"
     "                      [--mode realtime|fast] [--cutoff-hz F] [--log FILE.candump] [--csv FILE.csv]\n"
     "  --can IFACE            SocketCAN interface (can0, vcan0), CAN FD\n"
@@ -39,7 +40,8 @@ const char* const kHelp =
     "                         clock (default 10)\n"
     "  --max-consecutive-misses N  ... or after N ticks in a row past their deadline (default 10)\n"
     "  --csv FILE.csv         the model samples the frames are made of (valvetrain simulate's columns)\n"
-    "  --csv-every N          every N-th sample only (default 1: all 20 000 per second)\n";
+    "  --csv-every N          every N-th sample only (default 1: all 20 000 per second)\n") +
+    kCanProfileHelp;
 
 using runtime::realtime_s;
 volatile std::sig_atomic_t g_stop = 0;
@@ -48,17 +50,31 @@ void on_signal(int) { g_stop = 1; }
 
 int run_run(const std::vector<std::string>& argv) {
   if (!argv.empty() && (argv[0] == "--help" || argv[0] == "-h")) {
-    std::fputs(kHelp, stdout);
+    std::fputs(kHelp.c_str(), stdout);
     return 0;
   }
-  const Arguments args(argv, {"--can", "--duration", "--cam-rpm", "--active", "--mode", "--log", "--cutoff-hz", "--csv",
+  std::vector<std::string> options = can_profile_options();
+  for (const char* o : {"--can", "--duration", "--cam-rpm", "--active", "--mode", "--log", "--cutoff-hz", "--csv",
                                  "--speed-ratio", "--bench-timeout-ms", "--fallback", "--csv-every",
-                                 "--max-backlog-ms", "--max-consecutive-misses"}, {});
-  if (args.positional().size() != 1) throw UsageError(std::string("expected one CONFIG\n") + kHelp);
-  if (!args.has("--can")) throw UsageError(std::string("--can IFACE is required\n") + kHelp);
+                        "--max-backlog-ms", "--max-consecutive-misses"})
+    options.push_back(o);
+  const Arguments args(argv, options, {});
+  if (args.positional().size() != 1) throw UsageError("expected one CONFIG\n" + kHelp);
+  if (!args.has("--can")) throw UsageError("--can IFACE is required\n" + kHelp);
+  runtime::CanBridgeOptions bridge_options;
+  bridge_options.profile = can_profile(args);
   const auto loaded = load_engine_reporting(args.positional()[0]);
   if (!loaded) return 2;
   const auto active = active_elements(args, *loaded);
+  try {
+    runtime::check_bus_load(bridge_options.profile, active.size());
+    (void)runtime::can_cadence(bridge_options.profile, runtime::PacedOptions().sample_rate_hz);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "valvetrain run: %s\n", e.what());
+    return 2;
+  }
+  for (const auto& d : rates_unlike_the_dbc(bridge_options.profile))
+    std::fprintf(stderr, "valvetrain run: configured rate: %s\n", d.c_str());
   const double rpm = args.number("--cam-rpm", 0.0).value_or(700.0);
   const double duration = args.number("--duration", 0.0).value_or(0.0);
   runtime::PacedOptions o;
@@ -75,6 +91,7 @@ int run_run(const std::vector<std::string>& argv) {
   try {
     can::SocketCanOptions co;
     co.receive_ids = {0x200, 0x201};  // bench_speed, bench_command (config/valvetrain_hil.dbc)
+    co.fd = bridge_options.profile.kind == runtime::CanBusKind::Fd;
     bus = std::make_unique<can::SocketCanBus>(iface, co);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "valvetrain run: %s\n", e.what());
@@ -105,7 +122,6 @@ int run_run(const std::vector<std::string>& argv) {
       return 1;
     }
   }
-  runtime::CanBridgeOptions bridge_options;
   auto& bench = bridge_options.bench_speed;
   bench.motor_per_cam = args.number("--speed-ratio", 1e-6).value_or(bench.motor_per_cam);
   bench.timeout_s = args.number("--bench-timeout-ms", 1.0).value_or(1e3 * bench.timeout_s) * 1e-3;
@@ -127,8 +143,9 @@ int run_run(const std::vector<std::string>& argv) {
   const double started = realtime_s();
   const auto report = loop.start();
   for (const auto& r : report.refused) std::fprintf(stderr, "valvetrain run: real-time set-up refused: %s\n", r.c_str());
-  std::fprintf(stderr, "valvetrain run: %zu element(s) on %s, %s mode\n", active.size(), iface.c_str(),
-               runtime::to_string(o.mode));
+  std::fprintf(stderr, "valvetrain run: %zu element(s) on %s (%s profile, bus load %.1f %%), %s mode\n",
+               active.size(), iface.c_str(), bridge_options.profile.name(),
+               100.0 * runtime::bus_load(bridge_options.profile, active.size()).total, runtime::to_string(o.mode));
   // The samples go to the bus and, with --csv, to the file: the same ones.
   auto drain = [&] {
     bridge.receive(realtime_s());

@@ -8,6 +8,7 @@
 #include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/ros/bag_sink.h"
 
+#include "can_arguments.h"
 #include "candump_sink.h"
 
 #include <unistd.h>
@@ -47,6 +48,7 @@ const char* kHelp =
     "  --fixed-step S         step of erk-fixed, or of realtime [s] (default 1e-6; realtime:\n"
     "                         1 / (10 x the highest retained frequency))\n"
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
+    "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
     "  --quiet                no progress, no summary\n";
@@ -76,7 +78,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz"},
+                        "--fixed-step", "--cutoff-hz", "--can-profile"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -170,7 +172,7 @@ int run_simulate(const std::vector<std::string>& argv) {
     if (ends_with(o, ".bag"))
       sinks.push_back(std::make_unique<ros_glue::BagSink>(o, ns, static_cast<int>(std::round(ratio))));
     else if (ends_with(o, ".candump"))
-      sinks.push_back(std::make_unique<CandumpSink>(o));
+      sinks.push_back(std::make_unique<CandumpSink>(o, "vcan0", can_profile(args)));
     else
       sinks.push_back(std::make_unique<output::CsvSink>(o));
   }

@@ -164,6 +164,23 @@ class SimulatorNode {
     can_options_.torque.max_abs_Nm = pnh_.param("can/torque_max_Nm", can_options_.torque.max_abs_Nm);
     can_options_.torque.slew_Nm_per_s = pnh_.param("can/torque_slew_Nm_s", can_options_.torque.slew_Nm_per_s);
     can_options_.torque.bandwidth_hz = pnh_.param("can/torque_bandwidth_hz", can_options_.torque.bandwidth_hz);
+    try {
+      auto& p = can_options_.profile;
+      p = runtime::CanProfile::from_name(pnh_.param<std::string>("can/profile", "fd"));
+      p.rates.cam_state_hz = pnh_.param("can/cam_state_hz", p.rates.cam_state_hz);
+      p.rates.contact_hz = pnh_.param("can/contact_hz", p.rates.contact_hz);
+      p.rates.accel_hz = pnh_.param("can/accel_hz", p.rates.accel_hz);
+      p.rates.status_hz = pnh_.param("can/status_hz", p.rates.status_hz);
+      p.load_limit = pnh_.param("can/bus_load_limit", p.load_limit);
+      p.nominal_bitrate = pnh_.param("can/nominal_bitrate", p.nominal_bitrate);
+      p.data_bitrate = pnh_.param("can/data_bitrate", p.data_bitrate);
+      (void)runtime::can_cadence(p, o.sample_rate_hz);
+      const auto load = runtime::check_bus_load(p, layout.element_names.size());
+      ROS_INFO("CAN: %s profile, %.0f/%.0f kbit/s, expected bus load %.1f %% (limit %.0f %%)", p.name(),
+               p.nominal_bitrate / 1e3, p.data_bitrate / 1e3, 100.0 * load.total, 100.0 * p.load_limit);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("~can/: ") + e.what());
+    }
     if (!can_interface_.empty()) open_can();
 
     diagnostics_.setHardwareID("valvetrain_hil simulator (" + layout.model_name + " model)");
@@ -218,6 +235,7 @@ class SimulatorNode {
     try {
       can::SocketCanOptions co;
       co.receive_ids = {0x200, 0x201};  // bench_speed, bench_command (config/valvetrain_hil.dbc)
+      co.fd = can_options_.profile.kind == runtime::CanBusKind::Fd;
       auto bus = std::make_unique<can::SocketCanBus>(can_interface_, co);
       bus_ = std::move(bus);
       bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, *bus_, can_options_);

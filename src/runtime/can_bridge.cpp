@@ -5,25 +5,12 @@
 
 namespace valvetrain_hil::runtime {
 
-namespace {
-int samples_per(double sample_rate, double rate_hz) {
-  const double n = sample_rate / rate_hz;
-  if (n < 1.0 || std::abs(n - std::round(n)) > 1e-9)
-    throw std::invalid_argument("the CAN frames need a sample rate that is a multiple of " + std::to_string(rate_hz) + " Hz");
-  return static_cast<int>(std::lround(n));
-}
-}  // namespace
-
 CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions o,
                      std::function<void(const can::CanFrame&, bool)> log)
-    : loop_(loop), speed_(speed), bus_(bus), options_(o), log_(std::move(log)), encoder_(loop.layout()),
-      torque_(o.torque, 1000.0), bench_(o.bench_speed) {
-  const double fs = loop.options().sample_rate_hz;
-  per_cam_state_ = samples_per(fs, 1000.0);
-  per_contact_ = samples_per(fs, 200.0);
-  per_status_ = samples_per(fs, 10.0);
-  per_accel_ = samples_per(fs, 10000.0);
-  decimators_.assign(loop.layout().element_names.size(), Decimator(per_accel_));
+    : loop_(loop), speed_(speed), bus_(bus), options_(o), log_(std::move(log)),
+      encoder_(loop.layout(), o.profile.kind), torque_(o.torque, o.profile.rates.cam_state_hz), bench_(o.bench_speed),
+      cadence_(can_cadence(o.profile, loop.options().sample_rate_hz)) {
+  decimators_.assign(loop.layout().element_names.size(), Decimator::anti_alias(cadence_.accel_decimation));
   pending_.reserve(kPendingCapacity);
 }
 
@@ -125,16 +112,17 @@ void CanBridge::poll(double now_s) {
 void CanBridge::on_sample(const StampedSample& slot) {
   const model::Sample& s = slot.sample;
   const std::uint64_t i = slot.index;
-  if (i % static_cast<std::uint64_t>(per_cam_state_) == 0) {
+  if (i % static_cast<std::uint64_t>(cadence_.cam_state) == 0) {
     const PacedStatus st = loop_.status();
     const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
                          (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
     const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
     send(encoder_.cam_state(s, t.torque_Nm, t.valid), kSafety);
+    if (encoder_.kind() == CanBusKind::Classic) send(encoder_.cam_time(), kSafety);
   }
-  if (i % static_cast<std::uint64_t>(per_contact_) == 0)
+  if (i % static_cast<std::uint64_t>(cadence_.contact) == 0)
     for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
-  if (i % static_cast<std::uint64_t>(per_status_) == 0) {
+  if (i % static_cast<std::uint64_t>(cadence_.status) == 0) {
     const PacedStatus st = loop_.status();
     CanStatus cs;
     cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
@@ -150,7 +138,7 @@ void CanBridge::on_sample(const StampedSample& slot) {
     double a = 0.0;
     can::CanFrame f;
     if (decimators_[k].push(s.elements[k].valve_accel_mps2, a) &&
-        encoder_.accelerometer(k, i / static_cast<std::uint64_t>(per_accel_), a, f))
+        encoder_.accelerometer(k, i / static_cast<std::uint64_t>(cadence_.accel_decimation), a, f))
       send(f, kAccel);
   }
 }

@@ -27,11 +27,11 @@ double saturated(double value, double scale, bool* clipped = nullptr) {
 
 void protect(can::CanFrame& f, std::uint8_t data_id) { f.data[0] = can::frame_crc(data_id, f.data.data(), f.length); }
 
-can::CanFrame frame(std::uint32_t id, std::uint8_t length) {
+can::CanFrame frame(std::uint32_t id, std::uint8_t length, bool fd) {
   can::CanFrame f;
   f.id = id;
   f.length = length;
-  f.fd = true;
+  f.fd = fd;
   return f;
 }
 
@@ -45,17 +45,22 @@ constexpr std::uint32_t kAccelIds[] = {
     VALVETRAIN_HIL_VT_ACCEL_IN_2_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_EX_2_FRAME_ID,
     VALVETRAIN_HIL_VT_ACCEL_IN_3_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_EX_3_FRAME_ID,
     VALVETRAIN_HIL_VT_ACCEL_IN_4_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_EX_4_FRAME_ID};
+constexpr std::uint32_t kClassicAccelIds[] = {
+    VALVETRAIN_HIL_VT_ACCEL_CLASSIC_IN_1_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_CLASSIC_EX_1_FRAME_ID,
+    VALVETRAIN_HIL_VT_ACCEL_CLASSIC_IN_2_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_CLASSIC_EX_2_FRAME_ID,
+    VALVETRAIN_HIL_VT_ACCEL_CLASSIC_IN_3_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_CLASSIC_EX_3_FRAME_ID,
+    VALVETRAIN_HIL_VT_ACCEL_CLASSIC_IN_4_FRAME_ID, VALVETRAIN_HIL_VT_ACCEL_CLASSIC_EX_4_FRAME_ID};
 constexpr const char* kElementNames[] = {"in_1", "ex_1", "in_2", "ex_2", "in_3", "ex_3", "in_4", "ex_4"};
 }  // namespace
 
-CanFrameEncoder::CanFrameEncoder(const model::OutputLayout& layout) {
+CanFrameEncoder::CanFrameEncoder(const model::OutputLayout& layout, CanBusKind kind) : kind_(kind) {
   for (const auto& name : layout.element_names) {
     const std::string g = model::to_graph_name(name);
     std::size_t k = 0;
     while (k < 8 && g != kElementNames[k]) ++k;
     if (k == 8) throw std::invalid_argument("element '" + name + "' has no frame in config/valvetrain_hil.dbc (in_1 .. ex_4)");
     contact_ids_.push_back(kContactIds[k]);
-    accel_ids_.push_back(kAccelIds[k]);
+    accel_ids_.push_back(kind == CanBusKind::Fd ? kAccelIds[k] : kClassicAccelIds[k]);
   }
   accel_.resize(layout.element_names.size());
 }
@@ -63,21 +68,46 @@ CanFrameEncoder::CanFrameEncoder(const model::OutputLayout& layout) {
 can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s) { return cam_state(s, s.drive_torque_Nm, true); }
 
 can::CanFrame CanFrameEncoder::cam_state(const model::Sample& s, double drive_torque_Nm, bool torque_valid) {
-  valvetrain_hil_vt_cam_state_t m{};
-  m.drive_torque_valid = torque_valid ? 1 : 0;
-  m.alive_counter = cam_counter_;
-  cam_counter_ = static_cast<std::uint8_t>((cam_counter_ + 1) & 0x0F);
   double deg = s.cam_angle_rad * 180.0 / M_PI;
   deg = std::round(deg / 0.01) * 0.01;
   if (deg >= 360.0 || deg < 0.0) deg = 0.0;  // [0, 360) after rounding
+  const double speed = saturated<std::int16_t>(s.cam_speed_rad_s, 0.01);
+  const double torque = saturated<std::int16_t>(drive_torque_Nm, 0.01);
+  last_cam_counter_ = cam_counter_;
+  cam_counter_ = static_cast<std::uint8_t>((cam_counter_ + 1) & 0x0F);
+  last_model_time_us_ = static_cast<std::uint32_t>(std::fmod(std::round(s.time_s * 1e6), 4294967296.0));
+  if (kind_ == CanBusKind::Classic) {
+    valvetrain_hil_vt_cam_state_classic_t m{};
+    m.drive_torque_valid = torque_valid ? 1 : 0;
+    m.alive_counter = last_cam_counter_;
+    m.cam_angle = valvetrain_hil_vt_cam_state_classic_cam_angle_encode(deg);
+    m.cam_speed = valvetrain_hil_vt_cam_state_classic_cam_speed_encode(speed);
+    m.drive_torque = valvetrain_hil_vt_cam_state_classic_drive_torque_encode(torque);
+    can::CanFrame f = frame(VALVETRAIN_HIL_VT_CAM_STATE_CLASSIC_FRAME_ID, VALVETRAIN_HIL_VT_CAM_STATE_CLASSIC_LENGTH, false);
+    valvetrain_hil_vt_cam_state_classic_pack(f.data.data(), &m, f.length);
+    protect(f, kCamStateClassicDataId);
+    return f;
+  }
+  valvetrain_hil_vt_cam_state_t m{};
+  m.drive_torque_valid = torque_valid ? 1 : 0;
+  m.alive_counter = last_cam_counter_;
   m.cam_angle = valvetrain_hil_vt_cam_state_cam_angle_encode(deg);
-  m.cam_speed = valvetrain_hil_vt_cam_state_cam_speed_encode(saturated<std::int16_t>(s.cam_speed_rad_s, 0.01));
-  m.drive_torque = valvetrain_hil_vt_cam_state_drive_torque_encode(saturated<std::int16_t>(drive_torque_Nm, 0.01));
-  const double wrapped = std::fmod(std::round(s.time_s * 1e6), 4294967296.0);
-  m.model_time = static_cast<std::uint32_t>(wrapped);
-  can::CanFrame f = frame(VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID, VALVETRAIN_HIL_VT_CAM_STATE_LENGTH);
+  m.cam_speed = valvetrain_hil_vt_cam_state_cam_speed_encode(speed);
+  m.drive_torque = valvetrain_hil_vt_cam_state_drive_torque_encode(torque);
+  m.model_time = last_model_time_us_;
+  can::CanFrame f = frame(VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID, VALVETRAIN_HIL_VT_CAM_STATE_LENGTH, true);
   valvetrain_hil_vt_cam_state_pack(f.data.data(), &m, f.length);
   protect(f, kCamStateDataId);
+  return f;
+}
+
+can::CanFrame CanFrameEncoder::cam_time() const {
+  valvetrain_hil_vt_cam_time_classic_t m{};
+  m.alive_counter = last_cam_counter_;
+  m.model_time = last_model_time_us_;
+  can::CanFrame f = frame(VALVETRAIN_HIL_VT_CAM_TIME_CLASSIC_FRAME_ID, VALVETRAIN_HIL_VT_CAM_TIME_CLASSIC_LENGTH, false);
+  valvetrain_hil_vt_cam_time_classic_pack(f.data.data(), &m, f.length);
+  protect(f, kCamTimeClassicDataId);
   return f;
 }
 
@@ -92,7 +122,7 @@ can::CanFrame CanFrameEncoder::contact(const model::Sample& s, std::size_t k) co
                          ? 0xFFFF
                          : valvetrain_hil_vt_contact_in_1_film_thickness_encode(
                                std::min(saturated<std::uint16_t>(e.film_thickness_m, 1e-8), 65534e-8));
-  can::CanFrame f = frame(contact_ids_.at(k), VALVETRAIN_HIL_VT_CONTACT_IN_1_LENGTH);
+  can::CanFrame f = frame(contact_ids_.at(k), VALVETRAIN_HIL_VT_CONTACT_IN_1_LENGTH, kind_ == CanBusKind::Fd);
   valvetrain_hil_vt_contact_in_1_pack(f.data.data(), &m, f.length);
   return f;
 }
@@ -110,7 +140,7 @@ can::CanFrame CanFrameEncoder::status(const CanStatus& st) {
   m.deadline_misses = sat16(st.deadline_misses);
   m.solver_errors = sat8(st.solver_errors);
   m.ring_drops = sat16(st.ring_drops);
-  can::CanFrame f = frame(VALVETRAIN_HIL_VT_STATUS_FRAME_ID, VALVETRAIN_HIL_VT_STATUS_LENGTH);
+  can::CanFrame f = frame(VALVETRAIN_HIL_VT_STATUS_FRAME_ID, VALVETRAIN_HIL_VT_STATUS_LENGTH, kind_ == CanBusKind::Fd);
   valvetrain_hil_vt_status_pack(f.data.data(), &m, f.length);
   protect(f, kStatusDataId);
   return f;
@@ -120,17 +150,34 @@ bool CanFrameEncoder::accelerometer(std::size_t k, std::uint64_t index, double a
   AccelBatch& b = accel_.at(k);
   if (b.count == 0) b.first = index;
   b.samples[static_cast<std::size_t>(b.count++)] = saturated<std::int16_t>(accel, 0.2, &b.saturated);
-  if (b.count < 20) return false;
+  if (kind_ == CanBusKind::Classic) {
+    if (b.count < kClassicAccelBatch) return false;
+    // Every classic accelerometer frame has the layout of vt_accel_classic_in_1.
+    valvetrain_hil_vt_accel_classic_in_1_t m{};
+    m.sample_index = static_cast<std::uint16_t>(b.first & 0x7FFFu);
+    m.saturated = b.saturated ? 1 : 0;
+    m.sample_0 = valvetrain_hil_vt_accel_classic_in_1_sample_0_encode(b.samples[0]);
+    m.sample_1 = valvetrain_hil_vt_accel_classic_in_1_sample_1_encode(b.samples[1]);
+    m.sample_2 = valvetrain_hil_vt_accel_classic_in_1_sample_2_encode(b.samples[2]);
+    out = frame(accel_ids_.at(k), VALVETRAIN_HIL_VT_ACCEL_CLASSIC_IN_1_LENGTH, false);
+    valvetrain_hil_vt_accel_classic_in_1_pack(out.data.data(), &m, out.length);
+    b = AccelBatch();
+    return true;
+  }
+  if (b.count < kFdAccelBatch) return false;
+  // Every FD accelerometer frame has the layout of vt_accel_in_1.
   valvetrain_hil_vt_accel_in_1_t m{};
-  m.first_sample_index = static_cast<std::uint32_t>(b.first & 0xFFFFFFFFu);
+  m.first_sample_index = static_cast<std::uint32_t>(b.first & 0x3FFFFFFu);
   m.sample_count = static_cast<std::uint8_t>(b.count);
   m.saturated = b.saturated ? 1 : 0;
-  std::int16_t* raw[20] = {&m.sample_00, &m.sample_01, &m.sample_02, &m.sample_03, &m.sample_04,
-                           &m.sample_05, &m.sample_06, &m.sample_07, &m.sample_08, &m.sample_09,
-                           &m.sample_10, &m.sample_11, &m.sample_12, &m.sample_13, &m.sample_14,
-                           &m.sample_15, &m.sample_16, &m.sample_17, &m.sample_18, &m.sample_19};
-  for (int i = 0; i < 20; ++i) *raw[i] = valvetrain_hil_vt_accel_in_1_sample_00_encode(b.samples[static_cast<std::size_t>(i)]);
-  out = frame(accel_ids_.at(k), VALVETRAIN_HIL_VT_ACCEL_IN_1_LENGTH);
+  std::int16_t* raw[kFdAccelBatch] = {
+      &m.sample_00, &m.sample_01, &m.sample_02, &m.sample_03, &m.sample_04, &m.sample_05, &m.sample_06, &m.sample_07,
+      &m.sample_08, &m.sample_09, &m.sample_10, &m.sample_11, &m.sample_12, &m.sample_13, &m.sample_14, &m.sample_15,
+      &m.sample_16, &m.sample_17, &m.sample_18, &m.sample_19, &m.sample_20, &m.sample_21, &m.sample_22, &m.sample_23,
+      &m.sample_24, &m.sample_25, &m.sample_26, &m.sample_27, &m.sample_28, &m.sample_29};
+  for (int i = 0; i < kFdAccelBatch; ++i)
+    *raw[i] = valvetrain_hil_vt_accel_in_1_sample_00_encode(b.samples[static_cast<std::size_t>(i)]);
+  out = frame(accel_ids_.at(k), VALVETRAIN_HIL_VT_ACCEL_IN_1_LENGTH, true);
   valvetrain_hil_vt_accel_in_1_pack(out.data.data(), &m, out.length);
   b = AccelBatch();
   return true;

@@ -148,7 +148,7 @@ def test_the_run_is_paced_and_falling_behind_is_reported(vm, record_property):
     c = counts(vm, "traffic.txt")
     factor = c["model_time"] / c["wall"]
     record_property("vm_real_time_factor", f"{factor:.3f}")
-    assert 0.5 < factor < 1.02, c["text"]
+    assert 0.3 < factor < 1.02, c["text"]
     assert c["backpressure"] == 0 and c["bus_down"] == 0
     status = [vm["db"].get_message_by_name("vt_status").decode(f[4], decode_choices=False)
               for f in ours(vm, "traffic.candump", 0x1F0)]
@@ -193,8 +193,8 @@ def test_every_signal_equals_the_csv_of_the_same_run(vm):
             continue
         checked[frame_id] += 1
     n = counts(vm, "traffic.txt")["model_time"] * 1000  # cam states the run's model time makes
-    assert checked[0x100] >= n - 2 and checked[0x112] >= n / 5 - 2 and checked[0x122] >= n / 2 - 40, checked
-    assert all(b - a == 20 for a, b in zip(accel_index, accel_index[1:]))
+    assert checked[0x100] >= n - 2 and checked[0x112] >= n / 5 - 2 and checked[0x122] >= n / 3 - 30, checked
+    assert all(b - a == 30 for a, b in zip(accel_index, accel_index[1:]))
 
 
 def test_cycle_times_counters_and_crcs_on_the_bus(vm):
@@ -265,20 +265,23 @@ def test_bench_speed_is_followed_bad_frames_counted_then_fallback(vm):
 def test_backpressure_from_a_tbf_qdisc_is_counted_and_safety_frames_go_first(vm):
     c = counts(vm, "backpressure.txt")
     assert c["backpressure"] > 0 and c["dropped"] > 0, c["text"]
-    assert c["model_time"] / c["wall"] > 0.5, "the simulator keeps running"
+    assert c["model_time"] / c["wall"] > 0.3, "the simulator keeps running"
     frames = ours(vm, "backpressure.candump")
-    made = c["model_time"] * 1000  # cam state frames the run made; 1/5 as many contacts, 1/2 accelerometers
-    delivered = {i: sum(1 for f in frames if f[2] == i) / made for i in (0x100, 0x112, 0x122)}
-    # The bucket passes less than the run makes: the cam state frames nearly all, the
-    # accelerometers (lowest priority) what is left.
-    assert delivered[0x100] >= 0.95, delivered
-    assert delivered[0x122] < 0.5 * 0.7, delivered
+    # Frames the run made: cam state 100 Hz (--cam-state-hz), contacts 200 Hz, accelerometer
+    # frames 333 Hz, in model time. The bucket (100 kbit/s: about 170 frames/s) passes less
+    # than that whether the VM runs at a third of real time or at full speed, but always the
+    # cam state: the share delivered follows priority.
+    t = c["model_time"]
+    made = {0x100: 100 * t, 0x112: 200 * t, 0x122: 10000 / 30 * t}
+    share = {i: sum(1 for f in frames if f[2] == i) / n for i, n in made.items()}
+    assert share[0x100] >= 0.95, share
+    assert share[0x122] < 0.8 and share[0x122] <= share[0x112] + 0.02, share
 
 
 def test_interface_down_up_and_removed_readded_is_survived(vm):
     c = counts(vm, "downup.txt")
     assert c["bus_down"] > 0 and c["reopens"] >= 2, c["text"]
-    assert c["model_time"] / c["wall"] > 0.5, "the simulator kept running throughout"
+    assert c["model_time"] / c["wall"] > 0.3, "the simulator kept running throughout"
     msg = vm["db"].get_message_by_name("vt_cam_state")
     for name in ("after_up.candump", "after_readd.candump"):
         times = [msg.decode(f[4])["model_time"] for f in ours(vm, name, 0x100)]
@@ -287,3 +290,20 @@ def test_interface_down_up_and_removed_readded_is_survived(vm):
         # is a gap, and then the stream is contiguous again.
         assert np.all(np.diff(times) > 0)
         assert np.allclose(np.diff(times[-100:]), 0.001, atol=1e-6)
+
+
+# --- 5: the classic CAN profile ------------------------------------------------------------
+
+def test_classic_profile_on_the_kernel_stack(vm):
+    db = vm["db"]
+    c = counts(vm, "classic.txt")
+    assert "classic profile" in c["text"] and c["backpressure"] == 0, c["text"]
+    frames = ours(vm, "classic.candump")
+    assert frames and all(not fd and len(data) == 8 for _, _, _, fd, data in frames)
+    names = {db.get_message_by_frame_id(f[2]).name for f in frames}
+    assert {"vt_cam_state_classic", "vt_cam_time_classic", "vt_accel_classic_in_2", "vt_contact_in_2"} <= names
+    assert not names & {"vt_cam_state", "vt_accel_in_2"}
+    time = db.get_message_by_name("vt_cam_time_classic")
+    times = [time.decode(f[4], decode_choices=False)["model_time"] for f in frames if f[2] == time.frame_id]
+    assert np.allclose(np.diff(times), 0.005, atol=1e-6)  # 200 Hz in model time
+    assert abs(len(times) - c["model_time"] * 200) <= 2

@@ -1,7 +1,7 @@
 // The simulator on a CAN bus, without ROS: the consumer of the paced loop's samples that turns
-// them into the frames of config/valvetrain_hil.dbc at their cycle times (cam state with the
-// safe drive torque 1 kHz, contacts 200 Hz, accelerometers 10 kHz after the anti-alias
-// decimator, status 10 Hz), and the receiver of the bench's frames (speed with its watchdog and
+// them into the frames of config/valvetrain_hil.dbc at the profile's rates (FD: cam state with
+// the safe drive torque 1 kHz, contacts 200 Hz, accelerometers 10 kHz after the anti-alias
+// decimator, status 10 Hz; classic: can_profile.h), and the receiver of the bench's frames (speed with its watchdog and
 // priority, run/pause/reset commands). Back-pressure is counted, never fatal; a bus that is down
 // is counted and retried by the transport. Drives both the CAN entry point (`valvetrain run
 // --can`) and, later, the node's CAN side.
@@ -10,6 +10,7 @@
 #include "valvetrain_hil/can/can_bus.h"
 #include "valvetrain_hil/runtime/bench_speed_input.h"
 #include "valvetrain_hil/runtime/can_frames.h"
+#include "valvetrain_hil/runtime/can_profile.h"
 #include "valvetrain_hil/runtime/decimator.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
 #include "valvetrain_hil/runtime/safe_torque.h"
@@ -22,6 +23,7 @@
 namespace valvetrain_hil::runtime {
 
 struct CanBridgeOptions {
+  CanProfile profile;  ///< FD (default) or classic, with the rates of the frames
   BenchSpeedOptions bench_speed;
   SafeTorqueOptions torque;
   bool require_bench_speed = false;  ///< torque valid only while the bench speed is fresh
@@ -86,7 +88,7 @@ class CanBridge {
   BenchSpeedInput bench_;
   BenchFrameDecoder command_decoder_;
   Counts counts_;
-  int per_cam_state_ = 20, per_contact_ = 100, per_status_ = 2000, per_accel_ = 2;
+  CanCadence cadence_;
   bool can_degraded_ = false;
   mutable std::mutex snapshot_mutex_;
   Snapshot snapshot_;

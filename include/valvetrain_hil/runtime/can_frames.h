@@ -7,6 +7,7 @@
 #include "valvetrain_hil/can/can_bus.h"
 #include "valvetrain_hil/can/crc8_j1850.h"
 #include "valvetrain_hil/model/simulation_output.h"
+#include "valvetrain_hil/runtime/can_profile.h"
 
 #include <array>
 #include <cstdint>
@@ -16,8 +17,9 @@
 namespace valvetrain_hil::runtime {
 
 /// Data IDs of the protected frames (the DBC's comments).
-inline constexpr std::uint8_t kCamStateDataId = 0x01, kStatusDataId = 0x02, kBenchSpeedDataId = 0x10,
-                              kBenchCommandDataId = 0x11;
+inline constexpr std::uint8_t kCamStateDataId = 0x01, kStatusDataId = 0x02, kCamStateClassicDataId = 0x03,
+                              kCamTimeClassicDataId = 0x04, kBenchSpeedDataId = 0x10, kBenchCommandDataId = 0x11;
+
 
 /// What the status frame says.
 struct CanStatus {
@@ -30,18 +32,22 @@ struct CanStatus {
 
 class CanFrameEncoder {
  public:
-  /// Element frames follow the layout's element names (In.1 -> vt_contact_in_1 ...).
+  /// Element frames follow the layout's element names (In.1 -> vt_contact_in_1 ...); `kind`
+  /// picks the FD frames or the classic ones (vt_cam_state_classic, vt_accel_classic_*).
   /// @throws std::invalid_argument for an element the DBC has no frame for
-  explicit CanFrameEncoder(const model::OutputLayout& layout);
+  explicit CanFrameEncoder(const model::OutputLayout& layout, CanBusKind kind = CanBusKind::Fd);
 
   /// With the model's drive torque as it is (a log of the run)...
   can::CanFrame cam_state(const model::Sample& s);
   /// ... or with the torque for the bench drive and its valid flag (SafeTorque).
   can::CanFrame cam_state(const model::Sample& s, double drive_torque_Nm, bool torque_valid);
+  /// Classic profile: the model time of the last cam_state(), with its alive counter.
+  can::CanFrame cam_time() const;
+  CanBusKind kind() const { return kind_; }
   can::CanFrame contact(const model::Sample& s, std::size_t element) const;
   can::CanFrame status(const CanStatus& st);
-  /// Adds one 10 kHz accelerometer sample of `element` (index on the 10 kHz grid); true when a
-  /// frame of 20 samples is complete in `out`.
+  /// Adds one accelerometer sample of `element` (index on the accelerometer grid); true when a
+  /// frame is complete in `out` (30 samples on FD, 3 on classic).
   bool accelerometer(std::size_t element, std::uint64_t index, double accel_mps2, can::CanFrame& out);
 
  private:
@@ -49,11 +55,13 @@ class CanFrameEncoder {
     std::uint64_t first = 0;
     int count = 0;
     bool saturated = false;
-    std::array<double, 20> samples{};
+    std::array<double, kFdAccelBatch> samples{};
   };
   std::vector<std::uint32_t> contact_ids_, accel_ids_;
   std::vector<AccelBatch> accel_;
-  std::uint8_t cam_counter_ = 0, status_counter_ = 0;
+  CanBusKind kind_;
+  std::uint8_t cam_counter_ = 0, status_counter_ = 0, last_cam_counter_ = 0;
+  std::uint32_t last_model_time_us_ = 0;
 };
 
 /// A received bench frame, checked.

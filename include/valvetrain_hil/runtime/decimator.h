@@ -27,6 +27,10 @@ class Decimator {
     }
     for (double& c : h_) c /= sum;  // unit gain at DC
   }
+  /// The accelerometer streams' filter: 63 taps for the 10 kHz stream (factor 2), 20 per unit
+  /// of factor otherwise (801 taps for 500 Hz on classic CAN: flat to 175 Hz, stop band from
+  /// 275 Hz, so what folds lands above 225 Hz), -6 dB at 0.9 of the output Nyquist frequency.
+  static Decimator anti_alias(int factor) { return Decimator(factor, factor <= 2 ? 63 : 20 * factor + 1, 0.9); }
   /// Feeds one input sample; true (with `out`) on every factor-th one.
   bool push(double x, double& out) {
     x_[head_] = x;

@@ -1,0 +1,24 @@
+// The CAN profile from the command line, shared by `run`, `simulate --out x.candump` and
+// `bus-load`: --can-profile fd|classic and the rate of each frame kind.
+#pragma once
+
+#include "arguments.h"
+#include "valvetrain_hil/runtime/can_profile.h"
+
+#include <string>
+#include <vector>
+
+namespace valvetrain_hil::cli {
+
+/// The options can_profile() reads (for Arguments' list of value options).
+const std::vector<std::string>& can_profile_options();
+extern const char* const kCanProfileHelp;
+
+/// @throws UsageError naming the option and what was expected
+runtime::CanProfile can_profile(const Arguments& args);
+
+/// "contacts at 50 Hz (the DBC's GenMsgCycleTime: 5 ms, 200 Hz)" for every rate that is not
+/// the DBC's cycle time; empty when all are.
+std::vector<std::string> rates_unlike_the_dbc(const runtime::CanProfile& p);
+
+}  // namespace valvetrain_hil::cli
