@@ -97,9 +97,11 @@ target_include_directories(vt_runtime PUBLIC include)
 target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threads)
 
 # --- analysis ---------------------------------------------------------------------------
-add_library(vt_analysis src/analysis/run_summary.cpp)
+find_library(FFTW3_LIBRARY fftw3 REQUIRED)
+add_library(vt_analysis src/analysis/run_summary.cpp src/analysis/real_fft.cpp src/analysis/spectrum.cpp
+  src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp)
 target_include_directories(vt_analysis PUBLIC include)
-target_link_libraries(vt_analysis PUBLIC vt_model)
+target_link_libraries(vt_analysis PUBLIC vt_model PRIVATE ${FFTW3_LIBRARY})
 
 # --- output: files without ROS (CSV, atomic writes, provenance) --------------------------
 set(BUILD_INFO_CPP ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
@@ -195,6 +197,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_run_summary test/test_run_summary.cpp)
   target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
+  foreach(t spectrum order_tracking comparison_metrics)
+    catkin_add_gtest(test_${t} test/test_${t}.cpp)
+    target_link_libraries(test_${t} vt_analysis ${GTEST_MAIN_LIBRARIES})
+  endforeach()
   catkin_add_gtest(test_reduced_element test/test_reduced_element.cpp)
   target_link_libraries(test_reduced_element vt_config vt_solver ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_realtime_model test/test_realtime_model.cpp)

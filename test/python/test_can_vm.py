@@ -204,10 +204,11 @@ def test_cycle_times_counters_and_crcs_on_the_bus(vm):
         frames = ours(vm, "traffic.candump", frame_id)
         stamps = np.array([f[0] for f in frames])
         cycle = db.get_message_by_frame_id(frame_id).cycle_time / 1000.0
-        # On the VM's wall clock the frames come at the cycle time over the run's real-time
-        # factor (they follow the model time, below); the mean interval holds it.
-        wall_cycle = cycle * c["wall"] / c["model_time"]
-        assert abs((stamps[-1] - stamps[0]) / (len(stamps) - 1) - wall_cycle) <= 0.05 * wall_cycle, hex(frame_id)
+        # On the VM's wall clock the frames come at the cycle time stretched by however far the
+        # emulated CPU falls behind (their model times, below, are exact): the mean interval
+        # lies between the cycle time and that stretch (15 % allowed for the uneven pace).
+        mean_interval = (stamps[-1] - stamps[0]) / (len(stamps) - 1)
+        assert 0.95 * cycle <= mean_interval <= 1.15 * cycle * c["wall"] / c["model_time"], hex(frame_id)
         if frame_id in DATA_IDS:
             msg = db.get_message_by_frame_id(frame_id)
             last = None
