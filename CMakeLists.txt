@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs std_srvs rosgraph_msgs diagnostic_updater message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs std_srvs sensor_msgs rosgraph_msgs diagnostic_updater message_generation)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
@@ -25,7 +25,7 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES vt_model vt_config vt_solver vt_can vt_runtime vt_output vt_analysis vt_ros
-  CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs rosgraph_msgs diagnostic_updater message_runtime
+  CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs sensor_msgs rosgraph_msgs diagnostic_updater message_runtime
   DEPENDS EIGEN3 YAML_CPP)
 
 # --- physics: Eigen only ---------------------------------------------------------------
@@ -99,7 +99,7 @@ target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threa
 # --- analysis ---------------------------------------------------------------------------
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 add_library(vt_analysis src/analysis/run_summary.cpp src/analysis/real_fft.cpp src/analysis/spectrum.cpp
-  src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp)
+  src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp src/analysis/channel_comparison.cpp)
 target_include_directories(vt_analysis PUBLIC include)
 target_link_libraries(vt_analysis PUBLIC vt_model PRIVATE ${FFTW3_LIBRARY})
 
@@ -116,7 +116,8 @@ target_include_directories(vt_output PUBLIC include)
 target_link_libraries(vt_output PUBLIC vt_model)
 
 # --- ROS glue: messages, bags ------------------------------------------------------------
-add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp)
+add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp
+  src/ros/bag_channels.cpp)
 target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(vt_ros PUBLIC vt_output ${catkin_LIBRARIES})
 add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
@@ -130,7 +131,8 @@ add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
   src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/can_arguments.cpp
-  src/cli/bus_load_command.cpp)
+  src/cli/bus_load_command.cpp src/cli/compare_command.cpp)
+target_compile_definitions(valvetrain PRIVATE VT_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
 set_target_properties(valvetrain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/bin)
 

@@ -86,30 +86,39 @@ AngleSignal resample_to_angle(const std::vector<double>& theta, const std::vecto
   return s;
 }
 
-SynchronousAverage synchronous_average(const AngleSignal& s) {
-  const int N = s.points_per_cycle;
-  if (N <= 0) throw std::invalid_argument("synchronous average: no angle grid");
-  const long long first_index = std::llround(s.first_angle_rad / (kTwoPi / N));
-  // First whole cycle: the first grid index that is a multiple of N.
-  const long long start_cycle = static_cast<long long>(std::ceil(static_cast<double>(first_index) / N));
-  const long long offset = start_cycle * N - first_index;
-  const long long available = static_cast<long long>(s.value.size()) - offset;
+SynchronousAverage synchronous_average(const AngleSignal& s) { return synchronous_average(std::vector<AngleSignal>{s}); }
+
+SynchronousAverage synchronous_average(const std::vector<AngleSignal>& runs) {
+  if (runs.empty() || runs.front().points_per_cycle <= 0) throw std::invalid_argument("synchronous average: no angle grid");
+  const int N = runs.front().points_per_cycle;
+  // Each run's whole cycles: the first grid index that is a multiple of N, then N at a time.
+  std::vector<const double*> cycles;
   SynchronousAverage out;
-  out.cycles = available > 0 ? static_cast<int>(available / N) : 0;
+  bool first = true;
+  for (const AngleSignal& s : runs) {
+    if (s.points_per_cycle != N) throw std::invalid_argument("synchronous average: runs on different angle grids");
+    const long long first_index = std::llround(s.first_angle_rad / (kTwoPi / N));
+    const long long start_cycle = static_cast<long long>(std::ceil(static_cast<double>(first_index) / N));
+    const long long offset = start_cycle * N - first_index;
+    const long long available = static_cast<long long>(s.value.size()) - offset;
+    const long long whole = available > 0 ? available / N : 0;
+    if (whole > 0 && first) {
+      out.first_cycle = start_cycle;
+      first = false;
+    }
+    for (long long c = 0; c < whole; ++c) cycles.push_back(s.value.data() + offset + c * N);
+  }
+  out.cycles = static_cast<int>(cycles.size());
   if (out.cycles == 0) throw std::invalid_argument("synchronous average: the signal holds no whole cam cycle");
-  out.first_cycle = start_cycle;
   out.mean.assign(static_cast<std::size_t>(N), 0.0);
   out.std_dev.assign(static_cast<std::size_t>(N), 0.0);
-  for (int c = 0; c < out.cycles; ++c)
-    for (int k = 0; k < N; ++k) out.mean[k] += s.value[static_cast<std::size_t>(offset + c * N + k)];
+  for (const double* c : cycles)
+    for (int k = 0; k < N; ++k) out.mean[k] += c[k];
   for (double& m : out.mean) m /= out.cycles;
   double var_sum = 0.0, mean_sq = 0.0;
   for (int k = 0; k < N; ++k) {
     double v = 0.0;
-    for (int c = 0; c < out.cycles; ++c) {
-      const double d = s.value[static_cast<std::size_t>(offset + c * N + k)] - out.mean[k];
-      v += d * d;
-    }
+    for (const double* c : cycles) v += (c[k] - out.mean[k]) * (c[k] - out.mean[k]);
     v = out.cycles > 1 ? v / (out.cycles - 1) : 0.0;
     out.std_dev[k] = std::sqrt(v);
     var_sum += v;

@@ -12,5 +12,6 @@ int run_simulate(const std::vector<std::string>& args);
 int run_modes(const std::vector<std::string>& args);
 int run_run(const std::vector<std::string>& args);
 int run_bus_load(const std::vector<std::string>& args);
+int run_compare(const std::vector<std::string>& args);
 
 }  // namespace valvetrain_hil::cli

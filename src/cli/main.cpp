@@ -23,6 +23,8 @@ const char* kUsage =
     "                           without ROS (run --help)\n"
     "  bus-load [--can-profile fd|classic] [--elements N]\n"
     "                           expected CAN bus load of our frames (bus-load --help)\n"
+    "  compare --measured BAG --simulated BAG --report DIR\n"
+    "                           a bench recording against a simulation (compare --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     if (command == "modes") return cli::run_modes(args);
     if (command == "run") return cli::run_run(args);
     if (command == "bus-load") return cli::run_bus_load(args);
+    if (command == "compare") return cli::run_compare(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

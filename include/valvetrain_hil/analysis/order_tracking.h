@@ -47,5 +47,8 @@ struct SynchronousAverage {
 /// The average over every whole cycle [2 pi j, 2 pi (j + 1)) in the signal.
 /// @throws std::invalid_argument when the signal holds no whole cycle
 SynchronousAverage synchronous_average(const AngleSignal& s);
+/// ... over the whole cycles of several runs (a recording split at its gaps; a cycle with a
+/// gap in it is in none of them). first_cycle: that of the first run with a whole cycle.
+SynchronousAverage synchronous_average(const std::vector<AngleSignal>& runs);
 
 }  // namespace valvetrain_hil::analysis

@@ -1,0 +1,52 @@
+// One measured accelerometer channel against the simulation of it, in the angle domain: both
+// resampled onto the same cam-angle grid (from their references; a measurement without one is
+// given the simulation's mean speed and aligned by cross-correlation over one cam cycle, which
+// the result says), averaged over whole cycles, compared by the metrics of
+// comparison_metrics.h; their Welch spectra and order spectra with the main peaks and which
+// match. No ROS here: the channels come from sampled_channel.h.
+#pragma once
+
+#include "valvetrain_hil/analysis/comparison_metrics.h"
+#include "valvetrain_hil/analysis/order_tracking.h"
+#include "valvetrain_hil/analysis/sampled_channel.h"
+#include "valvetrain_hil/analysis/spectrum.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace valvetrain_hil::analysis {
+
+struct ComparisonOptions {
+  int points_per_cycle = 1024;
+  std::size_t welch_segment = 8192;  ///< Hann, 50 % overlap
+  double max_frequency_hz = 5000.0;  ///< peaks searched below this (and above 20 Hz)
+  std::size_t peaks = 6;
+  double peak_match_tolerance = 0.03;  ///< relative frequency difference for two peaks to match
+  int max_order = 10;                  ///< order peaks searched in orders 1 .. max_order
+};
+
+struct PeakMatch {
+  SpectralPeak measured;
+  std::optional<SpectralPeak> simulated;  ///< the nearest within the tolerance
+};
+
+struct ChannelComparison {
+  std::string measured_source, simulated_source;
+  std::string alignment;  ///< how the measured cam angle was found
+  bool aligned_by_correlation = false;
+  double mean_speed_rpm = 0.0;  ///< measured, cam
+  SynchronousAverage measured, simulated;
+  CurveMetrics metrics;
+  Spectrum measured_psd, simulated_psd, measured_orders, simulated_orders;
+  std::vector<PeakMatch> psd_peaks, order_peaks;
+  std::vector<Gap> measured_gaps, simulated_gaps;
+};
+
+/// @param measured_ref the measurement's cam-angle reference, if it has one
+/// @throws std::invalid_argument naming the side that holds no whole cam cycle
+ChannelComparison compare_channels(const SampledChannel& measured, const AngleReference* measured_ref,
+                                   const SampledChannel& simulated, const AngleReference& simulated_ref,
+                                   const ComparisonOptions& o = ComparisonOptions());
+
+}  // namespace valvetrain_hil::analysis

@@ -1,0 +1,201 @@
+// valvetrain compare: a recorded accelerometer bag against a simulation of it, per channel in
+// the angle domain (analysis/channel_comparison.h), written as DIR/report.json (every metric,
+// both sides' sources), CSV curves and PNG plots (scripts/plot_comparison.py), with a short
+// verdict per channel on stdout. The report directory is built under DIR.partial and renamed
+// at the end: there is a whole report or none.
+#include "arguments.h"
+#include "commands.h"
+#include "valvetrain_hil/analysis/channel_comparison.h"
+#include "valvetrain_hil/ros/bag_channels.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace valvetrain_hil::cli {
+
+namespace {
+const char* const kHelp =
+    "usage: valvetrain compare --measured BAG --simulated BAG --report DIR [options]\n"
+    "  --measured BAG         the bench recording\n"
+    "  --simulated BAG        the simulation (valvetrain simulate --out x.bag, or the node's record.launch)\n"
+    "  --report DIR           where report.json, the CSV curves and the PNG plots go (replaced)\n"
+    "  --topic T | M=S        accelerometer topic, the same in both bags, or measured=simulated;\n"
+    "                         repeat for several channels (default /valvetrain/valve_acceleration/in_2)\n"
+    "  --reference TOPIC      the measurement's cam state (default /valvetrain/cam_state when the bag\n"
+    "                         has it; without one the simulation's mean speed is used and the phase\n"
+    "                         found by correlation, and the report says so)\n"
+    "  --simulated-reference TOPIC   the simulation's cam state (default /valvetrain/cam_state)\n"
+    "  --axis x|y|z           axis of sensor_msgs/Imu channels (default z)\n"
+    "  --points-per-cycle N   angle grid (default 1024)\n"
+    "  --no-plots             report.json and CSV only\n";
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json peaks_json(const std::vector<analysis::PeakMatch>& peaks) {
+  json out = json::array();
+  for (const auto& p : peaks) {
+    json j = {{"measured", {{"frequency", p.measured.frequency}, {"value", p.measured.value}}}};
+    if (p.simulated)
+      j["simulated"] = {{"frequency", p.simulated->frequency}, {"value", p.simulated->value}};
+    else
+      j["simulated"] = nullptr;
+    out.push_back(j);
+  }
+  return out;
+}
+
+json gaps_json(const std::vector<analysis::Gap>& gaps) {
+  json out = json::array();
+  for (const auto& g : gaps) out.push_back({{"start_s", g.start_s}, {"length_s", g.length_s}, {"missing_samples", g.missing}});
+  return out;
+}
+
+std::string verdict(const analysis::CurveMetrics& m) {
+  if (m.pearson_r >= 0.9 && m.sg_comprehensive <= 0.2) return "good";
+  if (m.pearson_r >= 0.7 && m.sg_comprehensive <= 0.4) return "fair";
+  return "poor";
+}
+
+std::string channel_name(const std::string& topic) {
+  const auto slash = topic.find_last_of('/');
+  return slash == std::string::npos ? topic : topic.substr(slash + 1);
+}
+
+void write_csv(const fs::path& path, const std::string& head, const std::vector<std::vector<double>>& cols) {
+  std::ofstream f(path);
+  f << head << "\n";
+  std::size_t rows = 0;
+  for (const auto& c : cols) rows = std::max(rows, c.size());
+  for (std::size_t i = 0; i < rows; ++i) {
+    for (std::size_t c = 0; c < cols.size(); ++c) f << (c ? "," : "") << (i < cols[c].size() ? cols[c][i] : NAN);
+    f << "\n";
+  }
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+}
+}  // namespace
+
+int run_compare(const std::vector<std::string>& argv) {
+  if (!argv.empty() && (argv[0] == "--help" || argv[0] == "-h")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const Arguments args(argv, {"--measured", "--simulated", "--report", "--topic", "--reference", "--simulated-reference",
+                              "--axis", "--points-per-cycle"},
+                       {"--no-plots"});
+  for (const char* required : {"--measured", "--simulated", "--report"})
+    if (!args.has(required)) throw UsageError(std::string(required) + " is required\n" + kHelp);
+  if (!args.positional().empty()) throw UsageError("compare takes no positional argument\n" + std::string(kHelp));
+  const std::string measured_bag = *args.value("--measured"), simulated_bag = *args.value("--simulated");
+  const fs::path report = *args.value("--report");
+  analysis::ComparisonOptions o;
+  o.points_per_cycle = static_cast<int>(args.number("--points-per-cycle", 7.5).value_or(o.points_per_cycle));
+  std::vector<std::pair<std::string, std::string>> topics;
+  for (const auto& t : args.values("--topic")) {
+    const auto eq = t.find('=');
+    topics.emplace_back(eq == std::string::npos ? t : t.substr(0, eq), eq == std::string::npos ? t : t.substr(eq + 1));
+  }
+  if (topics.empty()) topics.emplace_back("/valvetrain/valve_acceleration/in_2", "/valvetrain/valve_acceleration/in_2");
+
+  const fs::path partial = report.string() + ".partial";
+  // A failure leaves no half-written report: the partial directory goes, the old report stays.
+  const auto fail = [&](const char* what) {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    std::fprintf(stderr, "valvetrain compare: %s\n", what);
+    return 2;
+  };
+  try {
+    const std::string sim_ref_topic = args.value("--simulated-reference").value_or("/valvetrain/cam_state");
+    const analysis::AngleReference sim_ref = ros_glue::read_cam_state(simulated_bag, sim_ref_topic);
+    std::optional<analysis::AngleReference> meas_ref;
+    if (args.has("--reference")) {
+      meas_ref = ros_glue::read_cam_state(measured_bag, *args.value("--reference"));
+    } else {
+      for (const auto& t : ros_glue::bag_topics(measured_bag))
+        if (t.rfind("/valvetrain/cam_state ", 0) == 0) meas_ref = ros_glue::read_cam_state(measured_bag, "/valvetrain/cam_state");
+    }
+
+    fs::remove_all(partial);
+    fs::create_directories(partial);
+    json j;
+    j["measured_bag"] = measured_bag;
+    j["simulated_bag"] = simulated_bag;
+    j["points_per_cycle"] = o.points_per_cycle;
+    j["welch"] = {{"window", "hann"}, {"overlap", 0.5}, {"segment", o.welch_segment}};
+    j["channels"] = json::array();
+    for (const auto& [mt, st] : topics) {
+      const auto measured = ros_glue::read_accelerometer(measured_bag, mt, args.value("--axis").value_or("z"));
+      const auto simulated = ros_glue::read_accelerometer(simulated_bag, st);
+      const analysis::ChannelComparison c =
+          analysis::compare_channels(measured, meas_ref ? &*meas_ref : nullptr, simulated, sim_ref, o);
+      const std::string name = channel_name(mt);
+      const auto& m = c.metrics;
+      json ch = {{"name", name},
+                 {"measured", {{"source", c.measured_source}, {"type", measured.type}, {"sample_rate_hz", measured.sample_rate_hz},
+                               {"samples", measured.samples()}, {"cycles", c.measured.cycles}, {"scatter", c.measured.scatter},
+                               {"gaps", gaps_json(c.measured_gaps)}}},
+                 {"simulated", {{"source", c.simulated_source}, {"type", simulated.type}, {"sample_rate_hz", simulated.sample_rate_hz},
+                                {"samples", simulated.samples()}, {"cycles", c.simulated.cycles}, {"scatter", c.simulated.scatter},
+                                {"gaps", gaps_json(c.simulated_gaps)}}},
+                 {"alignment", c.alignment},
+                 {"aligned_by_correlation", c.aligned_by_correlation},
+                 {"mean_speed_rpm", c.mean_speed_rpm},
+                 {"partial", !c.measured_gaps.empty()},
+                 {"metrics", {{"pearson_r", m.pearson_r}, {"nrmse", m.nrmse}, {"peak_to_peak_ratio", m.peak_to_peak_ratio},
+                              {"sprague_geers_magnitude", m.sg_magnitude}, {"sprague_geers_phase", m.sg_phase},
+                              {"sprague_geers_comprehensive", m.sg_comprehensive}, {"shift_deg", m.shift_rad * 180 / M_PI},
+                              {"pearson_r_at_shift", m.pearson_r_shifted}}},
+                 {"psd_peaks_hz", peaks_json(c.psd_peaks)},
+                 {"order_peaks", peaks_json(c.order_peaks)},
+                 {"verdict", verdict(m)}};
+      j["channels"].push_back(ch);
+      const int N = o.points_per_cycle;
+      std::vector<double> angle(static_cast<std::size_t>(N));
+      for (int k = 0; k < N; ++k) angle[static_cast<std::size_t>(k)] = 360.0 * k / N;
+      write_csv(partial / (name + "_average.csv"), "cam_angle_deg,measured,measured_std,simulated,simulated_std",
+                {angle, c.measured.mean, c.measured.std_dev, c.simulated.mean, c.simulated.std_dev});
+      write_csv(partial / (name + "_psd.csv"), "measured_frequency_hz,measured_psd,simulated_frequency_hz,simulated_psd",
+                {c.measured_psd.frequency, c.measured_psd.value, c.simulated_psd.frequency, c.simulated_psd.value});
+      write_csv(partial / (name + "_orders.csv"), "order,measured_amplitude,simulated_amplitude",
+                {c.measured_orders.frequency, c.measured_orders.value, c.simulated_orders.value});
+      std::printf("%s: %s (r %.3f, NRMSE %.3f, p2p %.2f, Sprague-Geers M %+.3f P %.3f C %.3f, shift %+.2f deg) over %d "
+                  "measured / %d simulated cycles at %.0f r/min%s%s\n",
+                  name.c_str(), verdict(m).c_str(), m.pearson_r, m.nrmse, m.peak_to_peak_ratio, m.sg_magnitude, m.sg_phase,
+                  m.sg_comprehensive, m.shift_rad * 180 / M_PI, c.measured.cycles, c.simulated.cycles, c.mean_speed_rpm,
+                  c.aligned_by_correlation ? "; aligned by correlation (no cam reference)" : "",
+                  c.measured_gaps.empty() ? "" : "; PARTIAL: the recording has gaps (report.json)");
+    }
+    {
+      std::ofstream f(partial / "report.json");
+      f << j.dump(2) << "\n";
+      if (!f) throw std::runtime_error("cannot write " + (partial / "report.json").string());
+    }
+    if (!args.flag("--no-plots")) {
+      const char* env = std::getenv("VALVETRAIN_SCRIPTS");
+      const std::string script = std::string(env ? env : VT_SCRIPTS_DIR) + "/plot_comparison.py";
+      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + partial.string() + "'";
+      if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the plots failed: " + cmd);
+    }
+    fs::remove_all(report);
+    fs::rename(partial, report);
+    std::printf("report: %s/report.json\n", report.c_str());
+  } catch (const ros_glue::BagReadError& e) {
+    return fail(e.what());
+  } catch (const std::invalid_argument& e) {
+    return fail(e.what());
+  } catch (const std::exception& e) {
+    fail(e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace valvetrain_hil::cli

@@ -1,0 +1,114 @@
+"""`valvetrain compare` on bags with known answers (synthetic_bags.py, written by rosbags, an
+independent writer): identical inputs score perfectly; a known gain, delay and noise are
+recovered, with the 735 Hz peak and the 3rd and 7th orders; a drifting speed is tracked; a gap
+is found and the result labelled partial; without a cam reference the phase is found by
+correlation and the report says so; bad input is a clear error and leaves no report."""
+import json
+import math
+
+import pytest
+
+from conftest import run_valvetrain
+
+pytest.importorskip("rosbags")
+import synthetic_bags  # noqa: E402
+
+SIM_TOPIC = "/valvetrain/valve_acceleration/in_2"
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    d = tmp_path_factory.mktemp("compare")
+    return {
+        "sim": synthetic_bags.write(d / "sim.bag", kind="batch", rate=20000, duration=1.5),
+        "known": synthetic_bags.write(d / "known.bag", kind="imu", gain=1.25, delay_rad=0.02, noise=20, duration=1.5),
+        "drift": synthetic_bags.write(d / "drift.bag", kind="imu", drift=0.05, duration=1.5),
+        "gap": synthetic_bags.write(d / "gap.bag", kind="imu", duration=1.5, drop=[(4000, 4500)]),
+        "noref": synthetic_bags.write(d / "noref.bag", kind="imu", delay_rad=1.0, duration=1.5, with_cam_state=False),
+        "dir": d,
+    }
+
+
+def compare(bags, measured, topic="/bench/accel", *extra, ok=True):
+    report = bags["dir"] / f"report_{measured}"
+    p = run_valvetrain("compare", "--measured", bags[measured] if measured in bags else measured,
+                       "--simulated", bags["sim"], "--topic", f"{topic}={SIM_TOPIC}", "--report", report,
+                       "--no-plots", *extra)
+    if ok:
+        assert p.returncode == 0, p.stderr
+        return json.loads((report / "report.json").read_text())["channels"][0], p
+    return None, p
+
+
+def test_identical_inputs_score_perfectly(bags):
+    ch, _ = compare(bags, "sim", SIM_TOPIC)
+    m = ch["metrics"]
+    assert m["pearson_r"] == pytest.approx(1, abs=1e-12) and m["nrmse"] == pytest.approx(0, abs=1e-12)
+    assert m["sprague_geers_comprehensive"] == pytest.approx(0, abs=1e-6) and m["shift_deg"] == pytest.approx(0, abs=1e-6)
+    assert ch["verdict"] == "good" and not ch["partial"]
+
+
+def test_known_gain_delay_and_noise_are_recovered(bags):
+    ch, p = compare(bags, "known")
+    m = ch["metrics"]
+    # c = s, m = 1.25 s(theta - 0.02) + noise: M = 1 / 1.25 - 1 = -0.2 (noise averaged over
+    # 17 cycles: 20 / sqrt(17) against an RMS of 83), shift -0.02 rad (the simulation leads).
+    assert m["sprague_geers_magnitude"] == pytest.approx(-0.2, abs=0.01)
+    assert m["shift_deg"] == pytest.approx(-math.degrees(0.02), abs=0.1)
+    assert m["pearson_r_at_shift"] > 0.99
+    assert m["peak_to_peak_ratio"] == pytest.approx(0.8, abs=0.05)
+    assert ch["measured"]["type"] == "sensor_msgs/Imu" and ch["simulated"]["type"] == "valvetrain_hil/AccelerometerBatch"
+    assert ch["mean_speed_rpm"] == pytest.approx(700, rel=1e-3)
+    top = ch["psd_peaks_hz"][0]
+    assert top["measured"]["frequency"] == pytest.approx(735, rel=0.005)
+    assert top["simulated"]["frequency"] == pytest.approx(735, rel=0.005)
+    orders = {round(o["measured"]["frequency"]): o["measured"]["value"] for o in ch["order_peaks"]}
+    assert orders[3] == pytest.approx(1.25 * 50, rel=0.02) and orders[7] == pytest.approx(1.25 * 30, rel=0.02)
+    assert "in_2" not in p.stdout.split(":")[0]  # the channel is named by the measured topic: accel
+
+
+def test_a_drifting_speed_is_tracked(bags):
+    ch, _ = compare(bags, "drift")
+    assert ch["metrics"]["pearson_r"] > 0.999 and abs(ch["metrics"]["sprague_geers_magnitude"]) < 0.005
+    assert ch["mean_speed_rpm"] > 700 * 1.02  # faster on average than the simulation
+
+
+def test_a_gap_is_found_and_the_result_labelled_partial(bags):
+    ch, p = compare(bags, "gap")
+    gaps = ch["measured"]["gaps"]
+    assert len(gaps) == 1 and gaps[0]["missing_samples"] == 500
+    assert gaps[0]["start_s"] == pytest.approx(1000 + 3999 / 10000, abs=1e-6)
+    assert ch["partial"] and "PARTIAL" in p.stdout
+    assert ch["measured"]["cycles"] < ch["simulated"]["cycles"] + 1  # cycles with the gap are in none
+    assert ch["metrics"]["pearson_r"] > 0.999
+
+
+def test_without_a_reference_the_phase_is_found_by_correlation(bags):
+    ch, p = compare(bags, "noref")
+    assert ch["aligned_by_correlation"] and "cross-correlation" in ch["alignment"]
+    assert "aligned by correlation" in p.stdout
+    assert ch["metrics"]["shift_deg"] == pytest.approx(-math.degrees(1.0), abs=0.5)
+    assert ch["metrics"]["pearson_r"] > 0.99
+
+
+def test_bad_input_is_a_clear_error_and_leaves_no_report(bags, tmp_path):
+    _, p = compare(bags, str(tmp_path / "nosuch.bag"), ok=False)
+    assert p.returncode == 2 and "no such file" in p.stderr
+    _, p = compare(bags, "known", "/bench/nothing", ok=False)
+    assert p.returncode == 2 and "no topic '/bench/nothing'" in p.stderr and "/bench/accel (sensor_msgs/Imu)" in p.stderr
+    _, p = compare(bags, "known", "/valvetrain/cam_state", ok=False)
+    assert p.returncode == 2 and "valvetrain_hil/CamState" in p.stderr and "sensor_msgs/Imu" in p.stderr
+    truncated = tmp_path / "truncated.bag"
+    data = bags["known"].read_bytes()
+    truncated.write_bytes(data[: len(data) // 2])
+    _, p = compare(bags, str(truncated), ok=False)
+    assert p.returncode == 2 and "truncated.bag" in p.stderr, p.stderr
+    assert not list(bags["dir"].glob("*.partial"))
+    assert not (bags["dir"] / f"report_{tmp_path / 'nosuch.bag'}").exists()
+    # A failed run leaves the previous report as it was.
+    report = bags["dir"] / "kept"
+    good = ["--simulated", bags["sim"], "--topic", f"/bench/accel={SIM_TOPIC}", "--report", report, "--no-plots"]
+    assert run_valvetrain("compare", "--measured", bags["known"], *good).returncode == 0
+    before = (report / "report.json").read_text()
+    assert run_valvetrain("compare", "--measured", truncated, *good).returncode == 2
+    assert (report / "report.json").read_text() == before and not list(bags["dir"].glob("*.partial"))
