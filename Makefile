@@ -26,6 +26,9 @@ demo: build
 	@$(SETUP) && $(VALVETRAIN) simulate config/engine_4cyl_diesel.yaml --cam-rpm 1100 \
 	  --duration 0.0546 --out out/demo.bag --out out/demo.csv
 	@/usr/bin/python3 scripts/plot_run.py out/demo.csv out/demo.png
+	@echo "comparison of the shipped SYNTHETIC bench bag (test/data/demo_bench.bag) with the model:"
+	@$(SETUP) && $(VALVETRAIN) compare --measured test/data/demo_bench.bag --model config/engine_4cyl_diesel.yaml \
+	  --topic /bench/valve_accel/in_2 --reference /bench/cam_state --report out/compare --quiet
 
 # Every result file that must appear: one per gtest source, the Python suite, the layer rule.
 EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)) \

@@ -81,6 +81,11 @@ TEST(OrderSpectrum, ReadsTheAmplitudeOfEachOrder) {
   EXPECT_EQ(peaks[0].bin, 3u);
   EXPECT_EQ(peaks[1].bin, 7u);
   EXPECT_EQ(peaks[2].bin, 63u);
+  // Neighbours of a larger peak are skipped: orders 3 and 7 are 4 apart.
+  const auto separated = find_peaks(s, 2, 0.5, 100.0, 5.0);
+  ASSERT_EQ(separated.size(), 2u);
+  EXPECT_EQ(separated[0].bin, 3u);
+  EXPECT_EQ(separated[1].bin, 63u);
 }
 
 TEST(Spectrum, BadInputIsRefused) {

@@ -123,8 +123,9 @@ ChannelComparison compare_channels(const SampledChannel& measured, const AngleRe
   r.simulated_psd = welch_psd(sr.value, simulated.sample_rate_hz, o.welch_segment);
   r.measured_orders = order_spectrum(r.measured.mean);
   r.simulated_orders = order_spectrum(r.simulated.mean);
-  r.psd_peaks = match(find_peaks(r.measured_psd, o.peaks, 20.0, o.max_frequency_hz),
-                      find_peaks(r.simulated_psd, 3 * o.peaks, 20.0, o.max_frequency_hz), o.peak_match_tolerance);
+  r.psd_peaks = match(find_peaks(r.measured_psd, o.peaks, 20.0, o.max_frequency_hz, o.peak_separation_hz),
+                      find_peaks(r.simulated_psd, 3 * o.peaks, 20.0, o.max_frequency_hz, o.peak_separation_hz),
+                      o.peak_match_tolerance);
   r.order_peaks = match(find_peaks(r.measured_orders, 3, 0.5, o.max_order + 0.5),
                         find_peaks(r.simulated_orders, 6, 0.5, o.max_order + 0.5), 0.01);
   return r;

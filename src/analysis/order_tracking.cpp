@@ -54,6 +54,21 @@ std::vector<double> cam_angle_from_pulses(const std::vector<double>& pulse_stamp
   return interpolate(pulse_stamps, angle, times);
 }
 
+SpeedTable speed_from_readings(const std::vector<double>& stamps, const std::vector<double>& angles, double step_s) {
+  if (!(step_s > 0.0)) throw std::invalid_argument("speed from readings: the step must be > 0");
+  check_increasing(stamps, "cam angle readings");
+  SpeedTable out;
+  std::vector<double> at;
+  for (double t = stamps.front(); t <= stamps.back() + 1e-12; t += step_s) at.push_back(t);
+  if (at.size() < 2) throw std::invalid_argument("speed from readings: the readings span less than one step");
+  const std::vector<double> a = cam_angle_from_readings(stamps, angles, at);
+  for (std::size_t i = 0; i + 1 < at.size(); ++i) {
+    out.time_s.push_back(0.5 * (at[i] + at[i + 1]));
+    out.speed_rad_s.push_back((a[i + 1] - a[i]) / (at[i + 1] - at[i]));
+  }
+  return out;
+}
+
 AngleSignal resample_to_angle(const std::vector<double>& theta, const std::vector<double>& x, int points_per_cycle) {
   if (theta.size() != x.size()) throw std::invalid_argument("resample: angles and values differ in count");
   if (x.size() < 4) throw std::invalid_argument("resample: fewer than 4 samples");

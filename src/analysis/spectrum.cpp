@@ -106,7 +106,7 @@ Spectrum order_spectrum(const std::vector<double>& cycle) {
   return s;
 }
 
-std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, double from, double to) {
+std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, double from, double to, double min_separation) {
   std::vector<SpectralPeak> peaks;
   const auto& v = s.value;
   for (std::size_t k = 1; k + 1 < v.size(); ++k) {
@@ -117,8 +117,14 @@ std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, doubl
     peaks.push_back({s.frequency[k] + delta * s.resolution, v[k], k});
   }
   std::sort(peaks.begin(), peaks.end(), [](const SpectralPeak& a, const SpectralPeak& b) { return a.value > b.value; });
-  if (peaks.size() > count) peaks.resize(count);
-  return peaks;
+  std::vector<SpectralPeak> kept;
+  for (const SpectralPeak& p : peaks) {
+    if (kept.size() == count) break;
+    bool near = false;
+    for (const SpectralPeak& k : kept) near = near || std::abs(k.frequency - p.frequency) < min_separation;
+    if (!near) kept.push_back(p);
+  }
+  return kept;
 }
 
 }  // namespace valvetrain_hil::analysis

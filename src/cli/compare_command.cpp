@@ -5,6 +5,9 @@
 // at the end: there is a whole report or none.
 #include "arguments.h"
 #include "commands.h"
+#include "engine_arguments.h"
+#include "simulate_on_recording.h"
+#include "valvetrain_hil/model/names.h"
 #include "valvetrain_hil/analysis/channel_comparison.h"
 #include "valvetrain_hil/ros/bag_channels.h"
 
@@ -22,9 +25,13 @@ namespace valvetrain_hil::cli {
 
 namespace {
 const char* const kHelp =
-    "usage: valvetrain compare --measured BAG --simulated BAG --report DIR [options]\n"
+    "usage: valvetrain compare --measured BAG (--simulated BAG | --model CONFIG) --report DIR [options]\n"
     "  --measured BAG         the bench recording\n"
     "  --simulated BAG        the simulation (valvetrain simulate --out x.bag, or the node's record.launch)\n"
+    "  --model CONFIG         or simulate now, on the recording's speed profile (needs its cam state)\n"
+    "  --model-kind NAME      realtime (default: seconds) or reference (the full model: minutes per\n"
+    "                         second of recording)\n"
+    "  --element NAME         the element the channel measures (default: from the topic, .../in_2 -> In.2)\n"
     "  --report DIR           where report.json, the CSV curves and the PNG plots go (replaced)\n"
     "  --topic T | M=S        accelerometer topic, the same in both bags, or measured=simulated;\n"
     "                         repeat for several channels (default /valvetrain/valve_acceleration/in_2)\n"
@@ -88,12 +95,26 @@ int run_compare(const std::vector<std::string>& argv) {
     return 0;
   }
   const Arguments args(argv, {"--measured", "--simulated", "--report", "--topic", "--reference", "--simulated-reference",
-                              "--axis", "--points-per-cycle"},
-                       {"--no-plots"});
-  for (const char* required : {"--measured", "--simulated", "--report"})
+                              "--axis", "--points-per-cycle", "--model", "--model-kind", "--element"},
+                       {"--no-plots", "--quiet"});
+  for (const char* required : {"--measured", "--report"})
     if (!args.has(required)) throw UsageError(std::string(required) + " is required\n" + kHelp);
+  if (args.has("--simulated") == args.has("--model"))
+    throw UsageError("give one of --simulated BAG and --model CONFIG\n" + std::string(kHelp));
+  std::optional<config::LoadedEngine> loaded;
+  runtime::ModelKind kind = runtime::ModelKind::Realtime;
+  if (args.has("--model")) {
+    loaded = load_engine_reporting(*args.value("--model"));
+    if (!loaded) return 2;
+    try {
+      kind = runtime::model_from_name(args.value("--model-kind").value_or("realtime"));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--model-kind: ") + e.what());
+    }
+  }
   if (!args.positional().empty()) throw UsageError("compare takes no positional argument\n" + std::string(kHelp));
-  const std::string measured_bag = *args.value("--measured"), simulated_bag = *args.value("--simulated");
+  const std::string measured_bag = *args.value("--measured");
+  const std::string simulated_bag = args.value("--simulated").value_or("");
   const fs::path report = *args.value("--report");
   analysis::ComparisonOptions o;
   o.points_per_cycle = static_cast<int>(args.number("--points-per-cycle", 7.5).value_or(o.points_per_cycle));
@@ -114,7 +135,8 @@ int run_compare(const std::vector<std::string>& argv) {
   };
   try {
     const std::string sim_ref_topic = args.value("--simulated-reference").value_or("/valvetrain/cam_state");
-    const analysis::AngleReference sim_ref = ros_glue::read_cam_state(simulated_bag, sim_ref_topic);
+    analysis::AngleReference sim_ref;
+    if (!loaded) sim_ref = ros_glue::read_cam_state(simulated_bag, sim_ref_topic);
     std::optional<analysis::AngleReference> meas_ref;
     if (args.has("--reference")) {
       meas_ref = ros_glue::read_cam_state(measured_bag, *args.value("--reference"));
@@ -127,13 +149,29 @@ int run_compare(const std::vector<std::string>& argv) {
     fs::create_directories(partial);
     json j;
     j["measured_bag"] = measured_bag;
-    j["simulated_bag"] = simulated_bag;
+    j["simulated_bag"] = loaded ? nlohmann::json(nullptr) : nlohmann::json(simulated_bag);
+    if (loaded) j["model"] = {{"config", loaded->source}, {"config_sha256", loaded->content_sha256}};
     j["points_per_cycle"] = o.points_per_cycle;
     j["welch"] = {{"window", "hann"}, {"overlap", 0.5}, {"segment", o.welch_segment}};
     j["channels"] = json::array();
     for (const auto& [mt, st] : topics) {
       const auto measured = ros_glue::read_accelerometer(measured_bag, mt, args.value("--axis").value_or("z"));
-      const auto simulated = ros_glue::read_accelerometer(simulated_bag, st);
+      analysis::SampledChannel simulated;
+      if (loaded) {
+        if (!meas_ref) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
+        std::string element = args.value("--element").value_or("");
+        if (element.empty())
+          for (const auto& cam : loaded->engine.cams)
+            if (model::to_graph_name(cam.name) == channel_name(st)) element = cam.name;
+        if (element.empty())
+          throw std::invalid_argument("topic " + st + " names no element of " + loaded->source + ": give --element");
+        double t0 = measured.runs.front().time_s.front(), t1 = measured.runs.back().time_s.back();
+        auto rec = simulate_on_recording(*loaded, element, kind, *meas_ref, t0, t1, !args.flag("--quiet"));
+        simulated = std::move(rec.channel);
+        sim_ref = std::move(rec.reference);
+      } else {
+        simulated = ros_glue::read_accelerometer(simulated_bag, st);
+      }
       const analysis::ChannelComparison c =
           analysis::compare_channels(measured, meas_ref ? &*meas_ref : nullptr, simulated, sim_ref, o);
       const std::string name = channel_name(mt);

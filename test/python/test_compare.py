@@ -112,3 +112,45 @@ def test_bad_input_is_a_clear_error_and_leaves_no_report(bags, tmp_path):
     before = (report / "report.json").read_text()
     assert run_valvetrain("compare", "--measured", truncated, *good).returncode == 2
     assert (report / "report.json").read_text() == before and not list(bags["dir"].glob("*.partial"))
+
+
+def test_the_model_run_on_the_recordings_speed_matches_a_recording_of_itself(bags, tmp_path):
+    """--model: the real-time model on the speed profile read off a recording made by the same
+    model (valvetrain simulate): the same curve back, within what the 10 ms speed estimate and
+    the start from rest at another angle leave (r >= 0.98, |M| <= 0.02)."""
+    from conftest import CONFIG
+    rec = tmp_path / "rec.bag"
+    run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 700,
+                   "--duration", 1.2, "--out", rec, "--quiet", check=True)
+    report = tmp_path / "r"
+    p = run_valvetrain("compare", "--measured", rec, "--model", CONFIG, "--report", report, "--no-plots")
+    assert p.returncode == 0, p.stderr
+    ch = json.loads((report / "report.json").read_text())["channels"][0]
+    assert ch["metrics"]["pearson_r"] >= 0.98 and abs(ch["metrics"]["sprague_geers_magnitude"]) <= 0.02, ch["metrics"]
+    assert ch["simulated"]["type"] == "simulation" and "on the recording's speed" in ch["simulated"]["source"]
+    assert "simulating In.2" in p.stderr  # progress
+    p = run_valvetrain("compare", "--measured", bags["noref"], "--model", CONFIG, "--topic",
+                       f"/bench/accel={SIM_TOPIC}", "--report", report, "--no-plots")
+    assert p.returncode == 2 and "needs the recording's cam state" in p.stderr
+
+
+def test_the_shipped_demo_bag_is_labelled_synthetic_and_compares(tmp_path):
+    """test/data/demo_bench.bag (scripts/make_demo_bag.py): read by Debian's python rosbag as
+    well, says it is synthetic, and `make demo`'s comparison of it runs: three dropped batches
+    found, the result partial, the 735 Hz-region valve-train peak matched."""
+    from conftest import CONFIG, SOURCE_DIR
+    rosbag = pytest.importorskip("rosbag")
+    bag = SOURCE_DIR / "test" / "data" / "demo_bench.bag"
+    with rosbag.Bag(str(bag)) as b:
+        about = [m.data for _, m, _ in b.read_messages(topics=["/bench/about"])]
+    assert about and about[0].startswith("SYNTHETIC")
+    report = tmp_path / "demo"
+    p = run_valvetrain("compare", "--measured", bag, "--model", CONFIG, "--topic", "/bench/valve_accel/in_2",
+                       "--reference", "/bench/cam_state", "--report", report, "--quiet")
+    assert p.returncode == 0, p.stderr
+    ch = json.loads((report / "report.json").read_text())["channels"][0]
+    assert len(ch["measured"]["gaps"]) == 3 and ch["partial"]
+    top = ch["psd_peaks_hz"][0]
+    assert 600 < top["measured"]["frequency"] < 800 and top["simulated"] is not None
+    for name in ("in_2_average.png", "in_2_psd.png", "in_2_orders.png"):
+        assert (report / name).stat().st_size > 10000

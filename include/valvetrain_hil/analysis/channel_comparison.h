@@ -23,6 +23,7 @@ struct ComparisonOptions {
   double max_frequency_hz = 5000.0;  ///< peaks searched below this (and above 20 Hz)
   std::size_t peaks = 6;
   double peak_match_tolerance = 0.03;  ///< relative frequency difference for two peaks to match
+  double peak_separation_hz = 100.0;   ///< PSD peaks closer than this to a larger one are one
   int max_order = 10;                  ///< order peaks searched in orders 1 .. max_order
 };
 

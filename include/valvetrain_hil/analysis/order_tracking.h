@@ -23,6 +23,13 @@ std::vector<double> cam_angle_from_readings(const std::vector<double>& stamps, c
 std::vector<double> cam_angle_from_pulses(const std::vector<double>& pulse_stamps, double pulse_angle_rad,
                                           const std::vector<double>& times);
 
+/// The cam speed [rad/s] every `step_s` from angle readings: the unwrapped angle's change over
+/// each step (a recording's speed profile, for simulating on it).
+struct SpeedTable {
+  std::vector<double> time_s, speed_rad_s;
+};
+SpeedTable speed_from_readings(const std::vector<double>& stamps, const std::vector<double>& angles, double step_s);
+
 struct AngleSignal {
   double first_angle_rad = 0.0;   ///< unwrapped angle of value[0], a multiple of 2 pi / points_per_cycle
   int points_per_cycle = 0;

@@ -36,7 +36,10 @@ struct SpectralPeak {
   double value = 0.0;
   std::size_t bin = 0;
 };
-/// The `count` largest local maxima between `from` and `to` (frequency units), largest first.
-std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, double from, double to);
+/// The `count` largest local maxima between `from` and `to` (frequency units), largest first,
+/// none within `min_separation` of a larger one (a line spectrum's neighbouring harmonics are
+/// one resonance).
+std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, double from, double to,
+                                     double min_separation = 0.0);
 
 }  // namespace valvetrain_hil::analysis
