@@ -18,7 +18,7 @@ find_package(OpenSSL REQUIRED)
 add_message_files(FILES
   CamState.msg CamContact.msg CamContactArray.msg ValveTrainMotion.msg
   ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg
-  SimulatorStatus.msg)
+  SimulatorStatus.msg ComparisonReport.msg)
 add_service_files(FILES SetSpeed.srv Reload.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
@@ -127,6 +127,11 @@ add_executable(simulator_node src/nodes/simulator_node.cpp)
 target_link_libraries(simulator_node PRIVATE vt_config vt_runtime vt_ros ${catkin_LIBRARIES})
 add_dependencies(simulator_node ${PROJECT_NAME}_generate_messages_cpp)
 
+add_executable(comparison_node src/nodes/comparison_node.cpp)
+target_link_libraries(comparison_node PRIVATE vt_analysis ${catkin_LIBRARIES})
+target_include_directories(comparison_node PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(comparison_node ${PROJECT_NAME}_generate_messages_cpp)
+
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
@@ -149,7 +154,7 @@ target_link_libraries(bench_rt_node PRIVATE vt_config vt_runtime)
 add_executable(bench_models EXCLUDE_FROM_ALL bench/bench_models.cpp)
 target_link_libraries(bench_models PRIVATE vt_config vt_runtime)
 
-install(TARGETS valvetrain vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
+install(TARGETS valvetrain comparison_node vt_model vt_config vt_solver vt_runtime vt_output vt_analysis vt_ros
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -186,6 +191,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/simulator_node.test DEPENDENCIES simulator_node valvetrain)
   add_rostest(test/rostest/simulator_fast.test DEPENDENCIES simulator_node)
   add_rostest(test/rostest/bench_missing_interface.test DEPENDENCIES simulator_node)
+  add_rostest(test/rostest/compare.test DEPENDENCIES simulator_node comparison_node)
   catkin_add_gtest(test_bench_interface test/test_bench_interface.cpp)
   target_link_libraries(test_bench_interface vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_can_bridge test/test_can_bridge.cpp)

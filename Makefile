@@ -35,7 +35,8 @@ EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)
   pytest-python.xml layers-header_rules.xml \
   rostest-test_rostest_simulator_node.xml rosunit-simulator_node_topics.xml \
   rostest-test_rostest_simulator_fast.xml rosunit-simulator_fast_topics.xml \
-  rostest-test_rostest_bench_missing_interface.xml rosunit-bench_missing_interface.xml
+  rostest-test_rostest_bench_missing_interface.xml rosunit-bench_missing_interface.xml \
+  rostest-test_rostest_compare.xml rosunit-comparison_report.xml
 
 test: build
 	@rm -rf $(BUILD)/test_results

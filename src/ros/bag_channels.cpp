@@ -1,5 +1,7 @@
 #include "valvetrain_hil/ros/bag_channels.h"
 
+#include "valvetrain_hil/analysis/channel_builder.h"
+
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/Imu.h>
@@ -69,69 +71,44 @@ std::vector<std::string> bag_topics(const std::string& path) {
 analysis::SampledChannel read_accelerometer(const std::string& path, const std::string& topic, const std::string& axis) {
   auto bag = open_bag(path);
   const std::string type = datatype(*bag, path, topic);
-  analysis::SampledChannel ch;
-  ch.source = path + ":" + topic;
-  ch.type = type;
+  const std::string source = path + ":" + topic;
+  analysis::ChannelBuilder builder(source, type);
   rosbag::View view(*bag, rosbag::TopicQuery(topic));
-  if (type == "valvetrain_hil/AccelerometerBatch") {
-    long long next = -1;
-    for (const rosbag::MessageInstance& m : view) {
-      const auto b = m.instantiate<valvetrain_hil::AccelerometerBatch>();
-      if (!b) continue;
-      if (!(b->sample_rate > 0.0)) throw BagReadError(ch.source + ": a batch with sample_rate " + std::to_string(b->sample_rate));
-      if (ch.sample_rate_hz == 0.0) {
-        ch.sample_rate_hz = b->sample_rate;
-        ch.unit = b->unit;
+  try {
+    if (type == "valvetrain_hil/AccelerometerBatch") {
+      for (const rosbag::MessageInstance& m : view) {
+        const auto b = m.instantiate<valvetrain_hil::AccelerometerBatch>();
+        if (!b) continue;
+        if (builder.channel().runs.empty()) builder.set_unit(b->unit);
+        builder.add_batch(stamp(b->header.stamp), b->first_sample_index, b->sample_rate, b->samples);
       }
-      const long long first = static_cast<long long>(b->first_sample_index);
-      const double t0 = stamp(b->header.stamp);
-      if (next >= 0 && first != next) {
-        if (first < next) throw BagReadError(ch.source + ": batches out of order or repeated at sample " + std::to_string(first));
-        const double last_t = ch.runs.back().time_s.back();
-        ch.gaps.push_back({last_t, t0 - last_t, first - next});
+    } else if (type == "sensor_msgs/Imu") {
+      if (axis != "x" && axis != "y" && axis != "z") throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
+      // The nominal period: the median stamp interval (a gap is one over 1.5 times it).
+      std::vector<double> t, v;
+      for (const rosbag::MessageInstance& m : view) {
+        const auto imu = m.instantiate<sensor_msgs::Imu>();
+        if (!imu) continue;
+        t.push_back(stamp(imu->header.stamp));
+        const auto& a = imu->linear_acceleration;
+        v.push_back(axis == "x" ? a.x : axis == "y" ? a.y : a.z);
       }
-      if (ch.runs.empty() || first != next) ch.runs.emplace_back();
-      auto& run = ch.runs.back();
-      for (std::size_t i = 0; i < b->samples.size(); ++i) {
-        run.time_s.push_back(t0 + static_cast<double>(i) / b->sample_rate);
-        run.value.push_back(b->samples[i]);
-      }
-      next = first + static_cast<long long>(b->samples.size());
+      if (t.size() < 2) throw BagReadError(source + ": fewer than 2 Imu messages");
+      std::vector<double> dt(t.size() - 1);
+      for (std::size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
+      std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+      const double period = dt[dt.size() / 2];
+      if (!(period > 0.0)) throw BagReadError(source + ": Imu stamps do not advance");
+      builder.set_unit("m/s^2");
+      for (std::size_t i = 0; i < t.size(); ++i) builder.add_sample(t[i], v[i], period);
+    } else {
+      throw BagReadError(source + ": type " + type +
+                         "; an accelerometer channel is valvetrain_hil/AccelerometerBatch or sensor_msgs/Imu");
     }
-  } else if (type == "sensor_msgs/Imu") {
-    if (axis != "x" && axis != "y" && axis != "z") throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
-    std::vector<double> t, v;
-    for (const rosbag::MessageInstance& m : view) {
-      const auto imu = m.instantiate<sensor_msgs::Imu>();
-      if (!imu) continue;
-      t.push_back(stamp(imu->header.stamp));
-      const auto& a = imu->linear_acceleration;
-      v.push_back(axis == "x" ? a.x : axis == "y" ? a.y : a.z);
-    }
-    if (t.size() < 2) throw BagReadError(ch.source + ": fewer than 2 Imu messages");
-    std::vector<double> dt(t.size() - 1);
-    for (std::size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
-    std::vector<double> sorted = dt;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-    const double period = sorted[sorted.size() / 2];
-    if (!(period > 0.0)) throw BagReadError(ch.source + ": Imu stamps do not advance");
-    ch.sample_rate_hz = 1.0 / period;
-    ch.unit = "m/s^2";
-    ch.runs.emplace_back();
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      if (i > 0 && dt[i - 1] > 1.5 * period) {
-        ch.gaps.push_back({t[i - 1], dt[i - 1], std::llround(dt[i - 1] / period) - 1});
-        ch.runs.emplace_back();
-      } else if (i > 0 && dt[i - 1] <= 0.0) {
-        throw BagReadError(ch.source + ": Imu stamps go backwards at message " + std::to_string(i));
-      }
-      ch.runs.back().time_s.push_back(t[i]);
-      ch.runs.back().value.push_back(v[i]);
-    }
-  } else {
-    throw BagReadError(ch.source + ": type " + type +
-                       "; an accelerometer channel is valvetrain_hil/AccelerometerBatch or sensor_msgs/Imu");
+  } catch (const std::invalid_argument& e) {
+    throw BagReadError(e.what());
   }
+  analysis::SampledChannel ch = builder.take();
   if (ch.samples() == 0) throw BagReadError(ch.source + ": no samples");
   return ch;
 }
