@@ -99,7 +99,8 @@ target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threa
 # --- analysis ---------------------------------------------------------------------------
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 add_library(vt_analysis src/analysis/run_summary.cpp src/analysis/real_fft.cpp src/analysis/spectrum.cpp
-  src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp src/analysis/channel_comparison.cpp)
+  src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp src/analysis/channel_comparison.cpp
+  src/analysis/resonance_fit.cpp)
 target_include_directories(vt_analysis PUBLIC include)
 target_link_libraries(vt_analysis PUBLIC vt_model PRIVATE ${FFTW3_LIBRARY})
 
@@ -206,7 +207,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_run_summary test/test_run_summary.cpp)
   target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
-  foreach(t spectrum order_tracking comparison_metrics)
+  foreach(t spectrum order_tracking comparison_metrics resonance_fit)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} vt_analysis ${GTEST_MAIN_LIBRARIES})
   endforeach()

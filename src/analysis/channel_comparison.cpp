@@ -46,6 +46,15 @@ std::vector<PeakMatch> match(const std::vector<SpectralPeak>& m, const std::vect
   return out;
 }
 
+/// Mean cam speed over a channel's runs: the turns its angle runs cover over their duration.
+double mean_speed_rpm(const SampledChannel& ch, const std::vector<AngleSignal>& runs, int N) {
+  double turns = 0.0, seconds = 0.0;
+  for (const auto& a : runs) turns += static_cast<double>(a.value.size()) / N;
+  for (const auto& run : ch.runs)
+    if (run.time_s.size() >= 4) seconds += run.time_s.back() - run.time_s.front();
+  return seconds > 0.0 ? 60.0 * turns / seconds : 0.0;
+}
+
 std::vector<double> rotated(const std::vector<double>& v, double shift_rad) {
   // v moved forward by shift (whole grid points): out[k] = v[k - s].
   const long long n = static_cast<long long>(v.size());
@@ -95,11 +104,8 @@ ChannelComparison compare_channels(const SampledChannel& measured, const AngleRe
   } catch (const std::invalid_argument&) {
     throw std::invalid_argument(measured.source + ": the measurement holds no whole cam cycle");
   }
-  double turns = 0.0, seconds = 0.0;  // the measurement's mean cam speed over its runs
-  for (const auto& a : meas_runs) turns += static_cast<double>(a.value.size()) / N;
-  for (const auto& run : measured.runs)
-    if (run.time_s.size() >= 4) seconds += run.time_s.back() - run.time_s.front();
-  r.mean_speed_rpm = seconds > 0.0 ? 60.0 * turns / seconds : 0.0;
+  r.mean_speed_rpm = mean_speed_rpm(measured, meas_runs, N);
+  r.simulated_mean_speed_rpm = mean_speed_rpm(simulated, sim_runs, N);
   r.metrics = compare_curves(r.measured.mean, r.simulated.mean);
   if (r.aligned_by_correlation) {
     // Move the measurement by the shift found, so that the curves (and the metrics) compare
@@ -116,6 +122,11 @@ ChannelComparison compare_channels(const SampledChannel& measured, const AngleRe
                   shift * 180.0 / M_PI);
     r.alignment = text;
   }
+
+  r.measured_mode = fit_resonance(r.measured.mean);
+  r.simulated_mode = fit_resonance(r.simulated.mean);
+  r.measured_mode_hz = r.measured_mode.order * r.mean_speed_rpm / 60.0;
+  r.simulated_mode_hz = r.simulated_mode.order * r.simulated_mean_speed_rpm / 60.0;
 
   const auto& mr = longest(measured);
   const auto& sr = longest(simulated);

@@ -65,6 +65,12 @@ json gaps_json(const std::vector<analysis::Gap>& gaps) {
   return out;
 }
 
+json mode_json(const analysis::ResonanceFit& f, double hz) {
+  if (!f.found) return nullptr;
+  return {{"frequency_hz", hz}, {"order", f.order}, {"damping_ratio", f.damping_ratio}, {"amplitude", f.amplitude},
+          {"window_start_deg", f.start_rad * 180 / M_PI}, {"r_squared", f.r_squared}};
+}
+
 std::string verdict(const analysis::CurveMetrics& m) {
   if (m.pearson_r >= 0.9 && m.sg_comprehensive <= 0.2) return "good";
   if (m.pearson_r >= 0.7 && m.sg_comprehensive <= 0.4) return "fair";
@@ -74,6 +80,14 @@ std::string verdict(const analysis::CurveMetrics& m) {
 std::string channel_name(const std::string& topic) {
   const auto slash = topic.find_last_of('/');
   return slash == std::string::npos ? topic : topic.substr(slash + 1);
+}
+
+std::string mode_text(const analysis::ChannelComparison& c) {
+  if (!c.measured_mode.found || !c.simulated_mode.found) return "; valve-train mode: not found on both sides";
+  char text[120];
+  std::snprintf(text, sizeof text, "; valve-train mode %.0f Hz measured, %.0f Hz simulated (%+.1f %%)", c.measured_mode_hz,
+                c.simulated_mode_hz, 100.0 * (c.simulated_mode_hz / c.measured_mode_hz - 1.0));
+  return text;
 }
 
 void write_csv(const fs::path& path, const std::string& head, const std::vector<std::vector<double>>& cols) {
@@ -192,6 +206,13 @@ int run_compare(const std::vector<std::string>& argv) {
                               {"sprague_geers_comprehensive", m.sg_comprehensive}, {"shift_deg", m.shift_rad * 180 / M_PI},
                               {"pearson_r_at_shift", m.pearson_r_shifted}}},
                  {"psd_peaks_hz", peaks_json(c.psd_peaks)},
+                 {"valve_train_mode",
+                  {{"method", "damped sinusoid fitted to the free ringing of the synchronous average"},
+                   {"measured", mode_json(c.measured_mode, c.measured_mode_hz)},
+                   {"simulated", mode_json(c.simulated_mode, c.simulated_mode_hz)},
+                   {"simulated_minus_measured_percent",
+                    c.measured_mode.found && c.simulated_mode.found ? json(100.0 * (c.simulated_mode_hz / c.measured_mode_hz - 1.0))
+                                                                    : json(nullptr)}}},
                  {"order_peaks", peaks_json(c.order_peaks)},
                  {"verdict", verdict(m)}};
       j["channels"].push_back(ch);
@@ -205,11 +226,11 @@ int run_compare(const std::vector<std::string>& argv) {
       write_csv(partial / (name + "_orders.csv"), "order,measured_amplitude,simulated_amplitude",
                 {c.measured_orders.frequency, c.measured_orders.value, c.simulated_orders.value});
       std::printf("%s: %s (r %.3f, NRMSE %.3f, p2p %.2f, Sprague-Geers M %+.3f P %.3f C %.3f, shift %+.2f deg) over %d "
-                  "measured / %d simulated cycles at %.0f r/min%s%s\n",
+                  "measured / %d simulated cycles at %.0f r/min%s%s%s\n",
                   name.c_str(), verdict(m).c_str(), m.pearson_r, m.nrmse, m.peak_to_peak_ratio, m.sg_magnitude, m.sg_phase,
                   m.sg_comprehensive, m.shift_rad * 180 / M_PI, c.measured.cycles, c.simulated.cycles, c.mean_speed_rpm,
                   c.aligned_by_correlation ? "; aligned by correlation (no cam reference)" : "",
-                  c.measured_gaps.empty() ? "" : "; PARTIAL: the recording has gaps (report.json)");
+                  c.measured_gaps.empty() ? "" : "; PARTIAL: the recording has gaps (report.json)", mode_text(c).c_str());
     }
     {
       std::ofstream f(partial / "report.json");

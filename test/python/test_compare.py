@@ -154,3 +154,41 @@ def test_the_shipped_demo_bag_is_labelled_synthetic_and_compares(tmp_path):
     assert 600 < top["measured"]["frequency"] < 800 and top["simulated"] is not None
     for name in ("in_2_average.png", "in_2_psd.png", "in_2_orders.png"):
         assert (report / name).stat().st_size > 10000
+
+
+def stiffer(text, factor):
+    """Every stiffness of the valve-train mode's path times `factor`: the element's springs and
+    contacts, the valve spring's rate, the camshaft's moduli and its bearings (the mode rings
+    through the shaft too: with the element's alone the ringing moves 1.7 %, README)."""
+    import re
+    text = re.sub(r"(youngs_modulus_Pa|shear_modulus_Pa): ([0-9.e+]+)(, shear|, density)",
+                  lambda m: f"{m.group(1)}: {float(m.group(2)) * factor:.6g}{m.group(3)}", text, count=2)
+    i, j = text.index("camshaft:"), text.index("lubricant:")
+    part = re.sub(r"(stiffness_N_m|stiffness_[yz]_N_m|rate_N_m): ([0-9.e+]+)",
+                  lambda m: f"{m.group(1)}: {float(m.group(2)) * factor:.6g}", text[i:j])
+    return text[:i] + part + text[j:]
+
+
+def test_a_five_percent_stiffer_valve_train_moves_the_mode_by_the_square_root(tmp_path):
+    """The simulation against itself with every stiffness of the mode's path 5 % higher, at
+    700 r/min: the fitted valve-train mode moves by sqrt(1.05) - 1 = 2.47 % within 0.5
+    percentage points (a periodic response has lines only at cam orders, 1.6 % apart there:
+    the fit is on the free ringing), and the metrics leave perfect agreement."""
+    from conftest import CONFIG
+    stiff = tmp_path / "stiff.yaml"
+    stiff.write_text(stiffer(CONFIG.read_text(), 1.05))
+    bags = {}
+    for name, config in (("base", CONFIG), ("stiff", stiff)):
+        bags[name] = tmp_path / f"{name}.bag"
+        run_valvetrain("simulate", config, "--model", "realtime", "--active", "In.2", "--cam-rpm", 700,
+                       "--duration", 1.3, "--out", bags[name], "--quiet", check=True)
+    report = tmp_path / "r"
+    p = run_valvetrain("compare", "--measured", bags["base"], "--simulated", bags["stiff"], "--report", report,
+                       "--no-plots")
+    assert p.returncode == 0, p.stderr
+    ch = json.loads((report / "report.json").read_text())["channels"][0]
+    mode = ch["valve_train_mode"]
+    assert mode["measured"]["r_squared"] > 0.95 and mode["simulated"]["r_squared"] > 0.95
+    assert mode["simulated_minus_measured_percent"] == pytest.approx(100 * (math.sqrt(1.05) - 1), abs=0.5)
+    assert ch["metrics"]["pearson_r"] < 0.9 and ch["metrics"]["sprague_geers_phase"] > 0.1
+    assert "valve-train mode" in p.stdout

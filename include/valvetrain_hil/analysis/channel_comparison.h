@@ -8,6 +8,7 @@
 
 #include "valvetrain_hil/analysis/comparison_metrics.h"
 #include "valvetrain_hil/analysis/order_tracking.h"
+#include "valvetrain_hil/analysis/resonance_fit.h"
 #include "valvetrain_hil/analysis/sampled_channel.h"
 #include "valvetrain_hil/analysis/spectrum.h"
 
@@ -36,7 +37,11 @@ struct ChannelComparison {
   std::string measured_source, simulated_source;
   std::string alignment;  ///< how the measured cam angle was found
   bool aligned_by_correlation = false;
-  double mean_speed_rpm = 0.0;  ///< measured, cam
+  double mean_speed_rpm = 0.0;            ///< measured, cam
+  double simulated_mean_speed_rpm = 0.0;
+  /// The valve-train mode where it rings freely (resonance_fit.h), each side at its own speed.
+  ResonanceFit measured_mode, simulated_mode;
+  double measured_mode_hz = 0.0, simulated_mode_hz = 0.0;
   SynchronousAverage measured, simulated;
   CurveMetrics metrics;
   Spectrum measured_psd, simulated_psd, measured_orders, simulated_orders;
