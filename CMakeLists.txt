@@ -100,7 +100,8 @@ target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threa
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 add_library(vt_analysis src/analysis/run_summary.cpp src/analysis/real_fft.cpp src/analysis/spectrum.cpp
   src/analysis/order_tracking.cpp src/analysis/comparison_metrics.cpp src/analysis/channel_comparison.cpp
-  src/analysis/resonance_fit.cpp)
+  src/analysis/resonance_fit.cpp src/analysis/streaming_order_tracking.cpp src/analysis/welch_accumulator.cpp
+  src/analysis/channel_analysis.cpp)
 target_include_directories(vt_analysis PUBLIC include)
 target_link_libraries(vt_analysis PUBLIC vt_model PRIVATE ${FFTW3_LIBRARY})
 
@@ -120,7 +121,7 @@ target_link_libraries(vt_output PUBLIC vt_model)
 add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp
   src/ros/bag_channels.cpp)
 target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(vt_ros PUBLIC vt_output ${catkin_LIBRARIES})
+target_link_libraries(vt_ros PUBLIC vt_output vt_analysis ${catkin_LIBRARIES})
 add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- executables ---------------------------------------------------------------------------
@@ -152,6 +153,10 @@ add_executable(bench_cutoff EXCLUDE_FROM_ALL bench/bench_cutoff.cpp)
 target_link_libraries(bench_cutoff PRIVATE vt_config vt_runtime)
 add_executable(bench_rt_node EXCLUDE_FROM_ALL bench/bench_rt_node.cpp)
 target_link_libraries(bench_rt_node PRIVATE vt_config vt_runtime)
+add_executable(bench_compare EXCLUDE_FROM_ALL bench/bench_compare.cpp)
+target_link_libraries(bench_compare PRIVATE ${catkin_LIBRARIES})
+target_include_directories(bench_compare PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(bench_compare ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(bench_models EXCLUDE_FROM_ALL bench/bench_models.cpp)
 target_link_libraries(bench_models PRIVATE vt_config vt_runtime)
 

@@ -55,7 +55,7 @@ test: build
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
 bench: build
-	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node -j$(JOBS) -- --no-print-directory
+	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory
 	@mkdir -p bench
 	@echo "the two models side by side (default engine, eight elements, 1100 r/min):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_models config/engine_4cyl_diesel.yaml bench/results.json
@@ -67,6 +67,8 @@ bench: build
 	@/usr/bin/python3 scripts/plot_work_precision.py bench/results.json bench/work_precision.png
 	@/usr/bin/python3 scripts/plot_cutoff_spectrum.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/realtime_cutoff_spectrum.png
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_rt_node config/engine_4cyl_diesel.yaml bench/results.json 60
+	@echo "the comparison on an hour of a 20 kHz channel against merely reading it (rosbag C++ API):"
+	@$(BUILD)/devel/lib/valvetrain_hil/bench_compare $(VALVETRAIN) bench/results.json $(BUILD)/bench_compare
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log out

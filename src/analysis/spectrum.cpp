@@ -1,6 +1,7 @@
 #include "valvetrain_hil/analysis/spectrum.h"
 
 #include "valvetrain_hil/analysis/real_fft.h"
+#include "valvetrain_hil/analysis/welch_accumulator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -60,18 +61,9 @@ Spectrum axis(std::size_t L, double rate) {
 }  // namespace
 
 Spectrum welch_psd(const std::vector<double>& x, double rate, std::size_t segment_length) {
-  const std::size_t L = checked_length(x.size(), rate, segment_length);
-  Spectrum s = axis(L, rate);
-  double w2 = 0.0;
-  for (double v : hann(L)) w2 += v * v;
-  s.segments = for_each_segment(x, nullptr, L, [&](const auto& X, const auto&) {
-    for (std::size_t k = 0; k < X.size(); ++k) s.value[k] += std::norm(X[k]);
-  });
-  for (std::size_t k = 0; k < s.value.size(); ++k) {
-    const bool edge = k == 0 || (L % 2 == 0 && k == L / 2);
-    s.value[k] *= (edge ? 1.0 : 2.0) / (rate * w2 * s.segments);
-  }
-  return s;
+  WelchAccumulator w(rate, checked_length(x.size(), rate, segment_length));
+  for (double v : x) w.push(v);
+  return w.result();
 }
 
 Spectrum coherence(const std::vector<double>& x, const std::vector<double>& y, double rate, std::size_t segment_length) {

@@ -149,15 +149,11 @@ int run_compare(const std::vector<std::string>& argv) {
   };
   try {
     const std::string sim_ref_topic = args.value("--simulated-reference").value_or("/valvetrain/cam_state");
-    analysis::AngleReference sim_ref;
-    if (!loaded) sim_ref = ros_glue::read_cam_state(simulated_bag, sim_ref_topic);
-    std::optional<analysis::AngleReference> meas_ref;
-    if (args.has("--reference")) {
-      meas_ref = ros_glue::read_cam_state(measured_bag, *args.value("--reference"));
-    } else {
+    std::string meas_ref_topic = args.value("--reference").value_or("");
+    if (meas_ref_topic.empty())
       for (const auto& t : ros_glue::bag_topics(measured_bag))
-        if (t.rfind("/valvetrain/cam_state ", 0) == 0) meas_ref = ros_glue::read_cam_state(measured_bag, "/valvetrain/cam_state");
-    }
+        if (t.rfind("/valvetrain/cam_state ", 0) == 0) meas_ref_topic = "/valvetrain/cam_state";
+    const std::string axis = args.value("--axis").value_or("z");
 
     fs::remove_all(partial);
     fs::create_directories(partial);
@@ -169,33 +165,47 @@ int run_compare(const std::vector<std::string>& argv) {
     j["welch"] = {{"window", "hann"}, {"overlap", 0.5}, {"segment", o.welch_segment}};
     j["channels"] = json::array();
     for (const auto& [mt, st] : topics) {
-      const auto measured = ros_glue::read_accelerometer(measured_bag, mt, args.value("--axis").value_or("z"));
-      analysis::SampledChannel simulated;
-      if (loaded) {
-        if (!meas_ref) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
+      // Each side in one streaming pass (memory bounded whatever the recording's length); the
+      // measurement first when it has its own reference (--model needs its span and speed),
+      // else the simulation first (its mean speed turns the measured stamps into angles).
+      const int N = o.points_per_cycle;
+      std::optional<analysis::ChannelAnalysis> measured, simulated;
+      const auto simulate_side = [&] {
+        if (!loaded) {
+          simulated = ros_glue::analyse_accelerometer(simulated_bag, st, "z", sim_ref_topic, 0.0, N, o.welch_segment);
+          return;
+        }
+        if (meas_ref_topic.empty()) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
         std::string element = args.value("--element").value_or("");
         if (element.empty())
           for (const auto& cam : loaded->engine.cams)
             if (model::to_graph_name(cam.name) == channel_name(st)) element = cam.name;
         if (element.empty())
           throw std::invalid_argument("topic " + st + " names no element of " + loaded->source + ": give --element");
-        double t0 = measured.runs.front().time_s.front(), t1 = measured.runs.back().time_s.back();
-        auto rec = simulate_on_recording(*loaded, element, kind, *meas_ref, t0, t1, !args.flag("--quiet"));
-        simulated = std::move(rec.channel);
-        sim_ref = std::move(rec.reference);
+        const auto ref = ros_glue::read_cam_state(measured_bag, meas_ref_topic);
+        simulated = simulate_on_recording(*loaded, element, kind, ref, measured->first_time_s(), measured->last_time_s(), N,
+                                          o.welch_segment, !args.flag("--quiet"));
+      };
+      if (!meas_ref_topic.empty()) {
+        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, meas_ref_topic, 0.0, N, o.welch_segment);
+        simulate_side();
       } else {
-        simulated = ros_glue::read_accelerometer(simulated_bag, st);
+        if (loaded) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
+        simulate_side();
+        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, "", simulated->mean_speed_rpm() * M_PI / 30.0, N,
+                                                   o.welch_segment);
       }
-      const analysis::ChannelComparison c =
-          analysis::compare_channels(measured, meas_ref ? &*meas_ref : nullptr, simulated, sim_ref, o);
+      const analysis::ChannelComparison c = analysis::compare_analyses(
+          *measured, *simulated,
+          meas_ref_topic.empty() ? "" : "cam angle from " + measured_bag + ":" + meas_ref_topic + " (cam_state)", o);
       const std::string name = channel_name(mt);
       const auto& m = c.metrics;
       json ch = {{"name", name},
-                 {"measured", {{"source", c.measured_source}, {"type", measured.type}, {"sample_rate_hz", measured.sample_rate_hz},
-                               {"samples", measured.samples()}, {"cycles", c.measured.cycles}, {"scatter", c.measured.scatter},
+                 {"measured", {{"source", c.measured_source}, {"type", measured->type()}, {"sample_rate_hz", measured->sample_rate_hz()},
+                               {"samples", measured->samples()}, {"cycles", c.measured.cycles}, {"scatter", c.measured.scatter},
                                {"gaps", gaps_json(c.measured_gaps)}}},
-                 {"simulated", {{"source", c.simulated_source}, {"type", simulated.type}, {"sample_rate_hz", simulated.sample_rate_hz},
-                                {"samples", simulated.samples()}, {"cycles", c.simulated.cycles}, {"scatter", c.simulated.scatter},
+                 {"simulated", {{"source", c.simulated_source}, {"type", simulated->type()}, {"sample_rate_hz", simulated->sample_rate_hz()},
+                                {"samples", simulated->samples()}, {"cycles", c.simulated.cycles}, {"scatter", c.simulated.scatter},
                                 {"gaps", gaps_json(c.simulated_gaps)}}},
                  {"alignment", c.alignment},
                  {"aligned_by_correlation", c.aligned_by_correlation},
@@ -216,7 +226,6 @@ int run_compare(const std::vector<std::string>& argv) {
                  {"order_peaks", peaks_json(c.order_peaks)},
                  {"verdict", verdict(m)}};
       j["channels"].push_back(ch);
-      const int N = o.points_per_cycle;
       std::vector<double> angle(static_cast<std::size_t>(N));
       for (int k = 0; k < N; ++k) angle[static_cast<std::size_t>(k)] = 360.0 * k / N;
       write_csv(partial / (name + "_average.csv"), "cam_angle_deg,measured,measured_std,simulated,simulated_std",

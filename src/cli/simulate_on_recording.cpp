@@ -9,9 +9,10 @@
 
 namespace valvetrain_hil::cli {
 
-SimulatedRecording simulate_on_recording(const config::LoadedEngine& loaded, const std::string& element,
-                                         runtime::ModelKind kind, const analysis::AngleReference& ref, double t_first,
-                                         double t_last, bool progress) {
+analysis::ChannelAnalysis simulate_on_recording(const config::LoadedEngine& loaded, const std::string& element,
+                                                runtime::ModelKind kind, const analysis::AngleReference& ref, double t_first,
+                                                double t_last, int points_per_cycle, std::size_t welch_segment,
+                                                bool progress) {
   if (ref.kind != "cam_state") throw std::invalid_argument("--model needs the recording's cam state (--reference)");
   // The speed every 10 ms from the recording's angle, relative to its first sample.
   const analysis::SpeedTable table = analysis::speed_from_readings(ref.stamp_s, ref.angle_rad, 0.01);
@@ -28,30 +29,24 @@ SimulatedRecording simulate_on_recording(const config::LoadedEngine& loaded, con
   auto sim = runtime::make_simulation(kind, loaded.engine, {element},
                                       model::SpeedProfile(t, w, start_angle < 0 ? start_angle + 2 * M_PI : start_angle),
                                       solver::Settings());
-  SimulatedRecording out;
-  out.channel.source = "model " + loaded.engine.name + " (" + sim->integrator_name() + ") on the recording's speed";
-  out.channel.type = "simulation";
-  out.channel.unit = "m/s^2";
-  out.channel.sample_rate_hz = 20000.0;
-  out.channel.runs.emplace_back();
-  auto& run = out.channel.runs.back();
-  out.reference.source = out.channel.source;
-  out.reference.kind = "cam_state";
+  analysis::ChannelAnalysis out("model " + loaded.engine.name + " (" + sim->integrator_name() + ") on the recording's speed",
+                                "simulation", points_per_cycle, welch_segment);
+  const double rate = 20000.0;
+  out.set_sample_rate(rate);
   model::Sample s;
-  const long long n = static_cast<long long>(std::floor((t_last - t_first) * out.channel.sample_rate_hz));
+  const long long n = static_cast<long long>(std::floor((t_last - t_first) * rate));
+  double theta = 0.0, last_angle = 0.0;  // the model's angle, unwrapped
   for (long long i = 0; i <= n; ++i) {
-    const double tm = static_cast<double>(i) / out.channel.sample_rate_hz;
+    const double tm = static_cast<double>(i) / rate;
     sim->sample_at(tm, s);
-    run.time_s.push_back(t_first + tm);
-    run.value.push_back(s.elements.at(0).valve_accel_mps2);
-    if (i % 20 == 0) {
-      out.reference.stamp_s.push_back(t_first + tm);
-      out.reference.angle_rad.push_back(s.cam_angle_rad);
-    }
+    theta = i == 0 ? s.cam_angle_rad : theta + std::remainder(s.cam_angle_rad - last_angle, 2 * M_PI);
+    last_angle = s.cam_angle_rad;
+    out.sample(t_first + tm, theta, s.elements.at(0).valve_accel_mps2);
     if (progress && n >= 10 && i % (n / 10) == 0)
       std::fprintf(stderr, "valvetrain compare: simulating %s: %3.0f %% of %.2f s\n", element.c_str(), 100.0 * i / n,
                    t_last - t_first);
   }
+  out.end_run();
   return out;
 }
 

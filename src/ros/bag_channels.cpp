@@ -9,6 +9,7 @@
 #include <valvetrain_hil/CamState.h>
 
 #include <algorithm>
+#include <deque>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -130,6 +131,114 @@ analysis::AngleReference read_cam_state(const std::string& path, const std::stri
   }
   if (ref.stamp_s.size() < 2) throw BagReadError(ref.source + ": fewer than 2 cam states");
   return ref;
+}
+
+analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const std::string& topic, const std::string& axis,
+                                                const std::string& reference_topic, double assumed_speed_rad_s,
+                                                int points_per_cycle, std::size_t welch_segment) {
+  auto bag = open_bag(path);
+  const std::string type = datatype(*bag, path, topic);
+  const std::string source = path + ":" + topic;
+  if (type != "valvetrain_hil/AccelerometerBatch" && type != "sensor_msgs/Imu")
+    throw BagReadError(source + ": type " + type +
+                       "; an accelerometer channel is valvetrain_hil/AccelerometerBatch or sensor_msgs/Imu");
+  if (type == "sensor_msgs/Imu" && axis != "x" && axis != "y" && axis != "z")
+    throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
+  const bool referenced = !reference_topic.empty();
+  if (referenced && datatype(*bag, path, reference_topic) != "valvetrain_hil/CamState")
+    throw BagReadError(path + ":" + reference_topic + ": a cam-angle reference is valvetrain_hil/CamState");
+  analysis::ChannelAnalysis out(source, type, points_per_cycle, welch_segment);
+  analysis::ReadingAngle angle;
+  // Samples wait here until the reference has a reading at or after them; a NaN value marks
+  // the end of a run (a gap).
+  std::deque<std::pair<double, double>> pending;
+  double t_first = NAN;
+  const auto drain = [&](bool all) {
+    while (!pending.empty()) {
+      const auto [t, x] = pending.front();
+      if (std::isnan(x)) {
+        out.end_run();
+      } else {
+        if (referenced && !(all ? !angle.empty() : angle.ready(t))) return;
+        if (std::isnan(t_first)) t_first = t;
+        out.sample(t, referenced ? angle.angle(t) : assumed_speed_rad_s * (t - t_first), x);
+      }
+      pending.pop_front();
+    }
+  };
+  std::vector<std::string> topics = {topic};
+  if (referenced) topics.push_back(reference_topic);
+  rosbag::View view(*bag, rosbag::TopicQuery(topics));
+  long long next = -1;
+  // Imu: the nominal period is the median of the first 200 intervals; samples wait for it.
+  std::vector<double> first_intervals;
+  double period = 0.0, last_t = NAN;
+  std::vector<std::pair<double, double>> early;
+  const auto add_imu = [&](double t, double x) {
+    if (!std::isnan(last_t)) {
+      if (!(t > last_t)) throw BagReadError(source + ": Imu stamps do not advance at " + std::to_string(t));
+      if (period > 0.0 && t - last_t > 1.5 * period) {
+        out.add_gap({last_t, t - last_t, std::llround((t - last_t) / period) - 1});
+        pending.emplace_back(t, NAN);
+      }
+    }
+    last_t = t;
+    pending.emplace_back(t, x);
+  };
+  try {
+    for (const rosbag::MessageInstance& m : view) {
+      if (m.getTopic() == topic) {
+        if (const auto b = m.instantiate<valvetrain_hil::AccelerometerBatch>()) {
+          out.set_sample_rate(b->sample_rate);
+          const auto first = static_cast<long long>(b->first_sample_index);
+          const double t0 = stamp(b->header.stamp);
+          if (next >= 0 && first != next) {
+            if (first < next) throw BagReadError(source + ": batches out of order or repeated at sample " + std::to_string(first));
+            const double last = t0 - static_cast<double>(first - next + 1) / b->sample_rate;
+            out.add_gap({last, t0 - last, first - next});
+            pending.emplace_back(t0, NAN);
+          }
+          for (std::size_t i = 0; i < b->samples.size(); ++i) pending.emplace_back(t0 + static_cast<double>(i) / b->sample_rate, b->samples[i]);
+          next = first + static_cast<long long>(b->samples.size());
+        } else if (const auto imu = m.instantiate<sensor_msgs::Imu>()) {
+          const auto& a = imu->linear_acceleration;
+          const double t = stamp(imu->header.stamp), x = axis == "x" ? a.x : axis == "y" ? a.y : a.z;
+          if (period == 0.0) {
+            if (!early.empty()) first_intervals.push_back(t - early.back().first);
+            early.emplace_back(t, x);
+            if (first_intervals.size() < 200) continue;
+            std::vector<double> sorted = first_intervals;
+            std::nth_element(sorted.begin(), sorted.begin() + 100, sorted.end());
+            period = sorted[100];
+            if (!(period > 0.0)) throw BagReadError(source + ": Imu stamps do not advance");
+            out.set_sample_rate(1.0 / period);
+            for (const auto& [te, xe] : early) add_imu(te, xe);
+            early.clear();
+          } else {
+            add_imu(t, x);
+          }
+        }
+      } else if (const auto s = m.instantiate<valvetrain_hil::CamState>()) {
+        angle.add_reading(stamp(s->header.stamp), s->angle);
+      }
+      drain(false);
+    }
+    if (period == 0.0 && !early.empty()) {  // a short Imu recording: the median of what there is
+      if (first_intervals.empty()) throw BagReadError(source + ": fewer than 2 Imu messages");
+      std::vector<double> sorted = first_intervals;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+      period = sorted[sorted.size() / 2];
+      out.set_sample_rate(1.0 / period);
+      for (const auto& [te, xe] : early) add_imu(te, xe);
+    }
+    if (referenced && angle.empty()) throw BagReadError(path + ":" + reference_topic + ": fewer than 2 cam states");
+    drain(true);
+    out.end_run();
+  } catch (const std::invalid_argument& e) {
+    throw BagReadError(e.what());
+  }
+  if (out.samples() == 0) throw BagReadError(source + ": no samples");
+  return out;
 }
 
 }  // namespace valvetrain_hil::ros_glue

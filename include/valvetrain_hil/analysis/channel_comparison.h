@@ -6,6 +6,7 @@
 // match. No ROS here: the channels come from sampled_channel.h.
 #pragma once
 
+#include "valvetrain_hil/analysis/channel_analysis.h"
 #include "valvetrain_hil/analysis/comparison_metrics.h"
 #include "valvetrain_hil/analysis/order_tracking.h"
 #include "valvetrain_hil/analysis/resonance_fit.h"
@@ -49,8 +50,18 @@ struct ChannelComparison {
   std::vector<Gap> measured_gaps, simulated_gaps;
 };
 
-/// @param measured_ref the measurement's cam-angle reference, if it has one
+/// The two sides accumulated (streaming); `measured_alignment` says where the measured cam
+/// angle came from, empty when it was the simulation's mean speed (then the phase is found by
+/// correlation and the measured average moved by it).
 /// @throws std::invalid_argument naming the side that holds no whole cam cycle
+ChannelComparison compare_analyses(const ChannelAnalysis& measured, const ChannelAnalysis& simulated,
+                                   const std::string& measured_alignment, const ComparisonOptions& o = ComparisonOptions());
+
+/// Mean cam speed [rad/s] over a reference's readings.
+double mean_speed_of(const AngleReference& ref);
+
+/// The same from channels in memory (the live node's windows, tests).
+/// @param measured_ref the measurement's cam-angle reference, if it has one
 ChannelComparison compare_channels(const SampledChannel& measured, const AngleReference* measured_ref,
                                    const SampledChannel& simulated, const AngleReference& simulated_ref,
                                    const ComparisonOptions& o = ComparisonOptions());

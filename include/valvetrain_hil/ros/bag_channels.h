@@ -6,6 +6,7 @@
 // copy), the topic not there (with the topics that are), a type we cannot read, no messages.
 #pragma once
 
+#include "valvetrain_hil/analysis/channel_analysis.h"
 #include "valvetrain_hil/analysis/sampled_channel.h"
 
 #include <stdexcept>
@@ -24,6 +25,14 @@ analysis::SampledChannel read_accelerometer(const std::string& bag, const std::s
 
 /// @throws BagReadError
 analysis::AngleReference read_cam_state(const std::string& bag, const std::string& topic);
+
+/// One side of a comparison read in one pass over the bag, in memory that does not grow with
+/// the recording (ChannelAnalysis): the channel and, if `reference_topic` is not empty, its
+/// CamState reference interleaved; without one the angle is speed x (t - first stamp).
+/// @throws BagReadError
+analysis::ChannelAnalysis analyse_accelerometer(const std::string& bag, const std::string& topic, const std::string& axis,
+                                                const std::string& reference_topic, double assumed_speed_rad_s,
+                                                int points_per_cycle, std::size_t welch_segment);
 
 /// The topics of a bag with their types, "topic (type)" per entry, sorted.
 std::vector<std::string> bag_topics(const std::string& bag);
