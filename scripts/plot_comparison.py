@@ -27,12 +27,21 @@ def main(d):
     for ch in report["channels"]:
         name, m = ch["name"], ch["metrics"]
         a = table(d / f"{name}_average.csv")
-        fig, ax = plt.subplots(figsize=(10, 4.5))
+        has_lift = np.isfinite(a["cam_lift_mm"]).any()
+        if has_lift:
+            fig, (ax, lift) = plt.subplots(2, 1, figsize=(10, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+            lift.plot(a["cam_angle_deg"], a["cam_lift_mm"], "tab:blue", lw=1)
+            lift.set_ylabel("cam lift [mm]")
+            lift.set_xlabel("cam angle [deg] (0: cylinder 1 firing TDC)")
+            lift.grid(alpha=0.3)
+        else:
+            fig, ax = plt.subplots(figsize=(10, 4.5))
         for key, colour, label in (("measured", "k", "measured"), ("simulated", "tab:red", "simulated")):
             ax.plot(a["cam_angle_deg"], a[key], colour, lw=1, label=f"{label} ({ch[key]['cycles']} cycles)")
             ax.fill_between(a["cam_angle_deg"], a[key] - a[f"{key}_std"], a[key] + a[f"{key}_std"], color=colour,
                             alpha=0.15, lw=0)
-        ax.set_xlabel("cam angle [deg] (0: cylinder 1 firing TDC)")
+        if not has_lift:
+            ax.set_xlabel("cam angle [deg] (0: cylinder 1 firing TDC)")
         ax.set_ylabel("valve acceleration [m/s$^2$]")
         ax.set_xlim(0, 360)
         ax.set_title(f"{name}: synchronous averages at {ch['mean_speed_rpm']:.0f} r/min, band: cycle-to-cycle std\n"

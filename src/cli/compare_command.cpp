@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "engine_arguments.h"
 #include "simulate_on_recording.h"
+#include "valvetrain_hil/model/kinematic_engine.h"
 #include "valvetrain_hil/model/names.h"
 #include "valvetrain_hil/analysis/channel_comparison.h"
 #include "valvetrain_hil/ros/bag_channels.h"
@@ -170,13 +171,14 @@ int run_compare(const std::vector<std::string>& argv) {
       // else the simulation first (its mean speed turns the measured stamps into angles).
       const int N = o.points_per_cycle;
       std::optional<analysis::ChannelAnalysis> measured, simulated;
+      std::string element;  // with --model: the element, for its cam lift under the averages
       const auto simulate_side = [&] {
         if (!loaded) {
           simulated = ros_glue::analyse_accelerometer(simulated_bag, st, "z", sim_ref_topic, 0.0, N, o.welch_segment);
           return;
         }
         if (meas_ref_topic.empty()) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
-        std::string element = args.value("--element").value_or("");
+        element = args.value("--element").value_or("");
         if (element.empty())
           for (const auto& cam : loaded->engine.cams)
             if (model::to_graph_name(cam.name) == channel_name(st)) element = cam.name;
@@ -228,8 +230,17 @@ int run_compare(const std::vector<std::string>& argv) {
       j["channels"].push_back(ch);
       std::vector<double> angle(static_cast<std::size_t>(N));
       for (int k = 0; k < N; ++k) angle[static_cast<std::size_t>(k)] = 360.0 * k / N;
-      write_csv(partial / (name + "_average.csv"), "cam_angle_deg,measured,measured_std,simulated,simulated_std",
-                {angle, c.measured.mean, c.measured.std_dev, c.simulated.mean, c.simulated.std_dev});
+      std::vector<double> lift_mm;  // the element's kinematic cam lift at the same angles (Figure 8's lower panel)
+      if (loaded && !element.empty()) {
+        const model::KinematicEngine kinematic(loaded->engine, {element});
+        model::Sample s;
+        for (int k = 0; k < N; ++k) {
+          kinematic.sample(0.0, 2 * M_PI * k / N, 2 * M_PI, s);
+          lift_mm.push_back(1e3 * s.elements.at(0).lift_kin_m);
+        }
+      }
+      write_csv(partial / (name + "_average.csv"), "cam_angle_deg,measured,measured_std,simulated,simulated_std,cam_lift_mm",
+                {angle, c.measured.mean, c.measured.std_dev, c.simulated.mean, c.simulated.std_dev, lift_mm});
       write_csv(partial / (name + "_psd.csv"), "measured_frequency_hz,measured_psd,simulated_frequency_hz,simulated_psd",
                 {c.measured_psd.frequency, c.measured_psd.value, c.simulated_psd.frequency, c.simulated_psd.value});
       write_csv(partial / (name + "_orders.csv"), "order,measured_amplitude,simulated_amplitude",

@@ -154,6 +154,10 @@ def test_the_shipped_demo_bag_is_labelled_synthetic_and_compares(tmp_path):
     assert 600 < top["measured"]["frequency"] < 800 and top["simulated"] is not None
     for name in ("in_2_average.png", "in_2_psd.png", "in_2_orders.png"):
         assert (report / name).stat().st_size > 10000
+    # With --model the averages have the element's cam lift under them (6 mm + 0.3 mm ramps).
+    import numpy as np
+    lift = np.genfromtxt(report / "in_2_average.csv", delimiter=",", names=True)["cam_lift_mm"]
+    assert 6.0 < np.nanmax(lift) < 6.6 and np.nanmin(lift) == pytest.approx(0.0, abs=1e-9)
 
 
 def stiffer(text, factor):
