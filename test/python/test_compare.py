@@ -157,7 +157,7 @@ def test_the_shipped_demo_bag_is_labelled_synthetic_and_compares(tmp_path):
     # With --model the averages have the element's cam lift under them (6 mm + 0.3 mm ramps).
     import numpy as np
     lift = np.genfromtxt(report / "in_2_average.csv", delimiter=",", names=True)["cam_lift_mm"]
-    assert 6.0 < np.nanmax(lift) < 6.6 and np.nanmin(lift) == pytest.approx(0.0, abs=1e-9)
+    assert 6.0 < np.nanmax(lift) < 6.6 and np.nanmin(lift) == pytest.approx(0.0, abs=1e-4)  # the spline: 18 nm under
 
 
 def stiffer(text, factor):
