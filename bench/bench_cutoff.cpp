@@ -42,9 +42,10 @@ int main(int argc, char** argv) {
   for (double f : f_ref) peak = std::max(peak, std::abs(f));
   std::printf("%10s %8s %12s %12s %14s\n", "cutoff_Hz", "coords", "step_us", "RTF(8 el.)", "force_rms_err");
   nlohmann::json rows = nlohmann::json::array();
-  for (const double fc : {2000.0, 3000.0, 4000.0, 6000.0, 8000.0}) {
+  for (const double fc : {2000.0, 2500.0, 3000.0, 4000.0, 6000.0, 8000.0}) {
     model::RealtimeModelOptions o;
     o.cutoff_hz = fc;
+    try {
     auto one = runtime::make_simulation(runtime::ModelKind::Realtime, engine, {"In.2"},
                                         model::SpeedProfile::constant(w700), solver::Settings(), o);
     const std::vector<double> f = forces(*one, period, rate);
@@ -64,6 +65,11 @@ int main(int argc, char** argv) {
     rows.push_back({{"cutoff_hz", fc}, {"modal_coordinates", probe.retained().coordinates},
                     {"step_s", probe.step_s()}, {"real_time_factor_8_elements", duration / wall},
                     {"force_rms_error_in2_700rpm", err}});
+    } catch (const solver::SolverError& e) {
+      // An unstable model has no speed or error worth the name: say so (README, "Two models").
+      std::printf("%10.0f unstable: %s\n", fc, e.what());
+      rows.push_back({{"cutoff_hz", fc}, {"unstable", e.what()}});
+    }
   }
   nlohmann::json out;
   out["rows"] = rows;

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def main(results, png):
-    rows = json.load(open(results))["cutoff"]["rows"]
+    rows = [r for r in json.load(open(results))["cutoff"]["rows"] if "unstable" not in r]
     rtf = [r["real_time_factor_8_elements"] for r in rows]
     err = [100 * r["force_rms_error_in2_700rpm"] for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))

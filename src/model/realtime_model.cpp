@@ -457,6 +457,20 @@ bool RealtimeModel::step(double h) {
     failure_ = "non-finite camshaft acceleration at t = " + std::to_string(t_) + " s";
     return false;
   }
+  // A step that is unstable grows without bound long before it overflows: a contact force no
+  // pushrod valve train carries (100 kN, some 80 times this engine's peak) is reported as the
+  // failure it is rather than written out as a result.
+  constexpr double kUnphysicalForce_N = 1e5;
+  for (const auto& el : elements_)
+    for (int j = 0; j < 3; ++j)
+      if (std::abs(el.forces.contact_N[j]) > kUnphysicalForce_N) {
+        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
+        failure_ = "the real-time model went unstable: " + el.name + " " + kContact[j] + " force " +
+                   std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
+                   " s (cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
+                   " Hz; measured stable on the default engine at 4 and 6 kHz only: README, \"Two models\")";
+        return false;
+      }
   return true;
 }
 

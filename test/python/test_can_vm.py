@@ -26,9 +26,9 @@ from conftest import CONFIG, SOURCE_DIR, VALVETRAIN
 cantools = pytest.importorskip("cantools")
 
 VM_DIR = pathlib.Path(os.environ.get("VT_VM_DIR", SOURCE_DIR / "build" / "vm"))
-# What the emulated CPU keeps up with: one element at a 3 kHz cut-off (at 4 kHz it runs at
-# about 0.9 times real time; below 2.5 kHz the real-time model is unstable, README).
-CUTOFF_HZ = 3000
+# One element at the default 4 kHz cut-off (the emulated CPU runs it at 0.6-0.9 times real
+# time; the cut-offs that would be cheaper are unstable on eight elements, README).
+CUTOFF_HZ = 4000
 BENCH_PERIOD_S = 0.005
 
 

@@ -193,3 +193,14 @@ def test_unknown_element_and_bad_output_name(tmp_path):
     p = run_valvetrain("simulate", CONFIG, "--cam-rpm", 700, "--duration", 0.01,
                        "--out", tmp_path / "x.txt")
     assert p.returncode == 2 and ".bag, .csv or .candump" in p.stderr
+
+
+def test_an_unstable_real_time_model_is_an_error_not_a_result(tmp_path):
+    """Below a 2.5 kHz cut-off the real-time model of the default engine is unstable (README):
+    the run stops with exit 2 naming the element, the contact and the time, and writes nothing."""
+    out = tmp_path / "run.csv"
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 700,
+                       "--duration", 1.0, "--cutoff-hz", 1500, "--out", out, "--quiet")
+    assert p.returncode == 2
+    assert "went unstable" in p.stderr and "In.2 cam-tappet force" in p.stderr and "at t = " in p.stderr
+    assert not out.exists() and not list(tmp_path.iterdir())
