@@ -15,3 +15,4 @@ float64 model_time_origin    # wall-clock (stamp) time of model time 0 [s since 
 string[] element_names       # display names of the active elements, "In.2"
 string[] element_graph_names # the same as graph names, "in_2"
 string[] fields_not_modelled # outputs this model leaves NaN
+string[] notes                # settings that differ from their documented defaults, e.g. a CAN rate unlike the DBC's

@@ -79,4 +79,10 @@ CurveMetrics compare_curves(const std::vector<double>& m, const std::vector<doub
   return r;
 }
 
+const char* verdict(const CurveMetrics& m) {
+  if (m.pearson_r >= 0.9 && m.sg_comprehensive <= 0.2) return "good";
+  if (m.pearson_r >= 0.7 && m.sg_comprehensive <= 0.4) return "fair";
+  return "poor";
+}
+
 }  // namespace valvetrain_hil::analysis

@@ -17,8 +17,4 @@ extern const char* const kCanProfileHelp;
 /// @throws UsageError naming the option and what was expected
 runtime::CanProfile can_profile(const Arguments& args);
 
-/// "contacts at 50 Hz (the DBC's GenMsgCycleTime: 5 ms, 200 Hz)" for every rate that is not
-/// the DBC's cycle time; empty when all are.
-std::vector<std::string> rates_unlike_the_dbc(const runtime::CanProfile& p);
-
 }  // namespace valvetrain_hil::cli

@@ -72,12 +72,6 @@ json mode_json(const analysis::ResonanceFit& f, double hz) {
           {"window_start_deg", f.start_rad * 180 / M_PI}, {"r_squared", f.r_squared}};
 }
 
-std::string verdict(const analysis::CurveMetrics& m) {
-  if (m.pearson_r >= 0.9 && m.sg_comprehensive <= 0.2) return "good";
-  if (m.pearson_r >= 0.7 && m.sg_comprehensive <= 0.4) return "fair";
-  return "poor";
-}
-
 std::string channel_name(const std::string& topic) {
   const auto slash = topic.find_last_of('/');
   return slash == std::string::npos ? topic : topic.substr(slash + 1);
@@ -226,7 +220,7 @@ int run_compare(const std::vector<std::string>& argv) {
                     c.measured_mode.found && c.simulated_mode.found ? json(100.0 * (c.simulated_mode_hz / c.measured_mode_hz - 1.0))
                                                                     : json(nullptr)}}},
                  {"order_peaks", peaks_json(c.order_peaks)},
-                 {"verdict", verdict(m)}};
+                 {"verdict", std::string(analysis::verdict(m))}};
       j["channels"].push_back(ch);
       std::vector<double> angle(static_cast<std::size_t>(N));
       for (int k = 0; k < N; ++k) angle[static_cast<std::size_t>(k)] = 360.0 * k / N;
@@ -247,7 +241,7 @@ int run_compare(const std::vector<std::string>& argv) {
                 {c.measured_orders.frequency, c.measured_orders.value, c.simulated_orders.value});
       std::printf("%s: %s (r %.3f, NRMSE %.3f, p2p %.2f, Sprague-Geers M %+.3f P %.3f C %.3f, shift %+.2f deg) over %d "
                   "measured / %d simulated cycles at %.0f r/min%s%s%s\n",
-                  name.c_str(), verdict(m).c_str(), m.pearson_r, m.nrmse, m.peak_to_peak_ratio, m.sg_magnitude, m.sg_phase,
+                  name.c_str(), analysis::verdict(m), m.pearson_r, m.nrmse, m.peak_to_peak_ratio, m.sg_magnitude, m.sg_phase,
                   m.sg_comprehensive, m.shift_rad * 180 / M_PI, c.measured.cycles, c.simulated.cycles, c.mean_speed_rpm,
                   c.aligned_by_correlation ? "; aligned by correlation (no cam reference)" : "",
                   c.measured_gaps.empty() ? "" : "; PARTIAL: the recording has gaps (report.json)", mode_text(c).c_str());

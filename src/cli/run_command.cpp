@@ -73,7 +73,7 @@ int run_run(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "valvetrain run: %s\n", e.what());
     return 2;
   }
-  for (const auto& d : rates_unlike_the_dbc(bridge_options.profile))
+  for (const auto& d : runtime::rates_unlike_the_dbc(bridge_options.profile))
     std::fprintf(stderr, "valvetrain run: configured rate: %s\n", d.c_str());
   const double rpm = args.number("--cam-rpm", 0.0).value_or(700.0);
   const double duration = args.number("--duration", 0.0).value_or(0.0);
@@ -109,8 +109,10 @@ int run_run(const std::vector<std::string>& argv) {
   if (args.has("--csv")) {
     csv = std::make_unique<output::CsvSink>(*args.value("--csv"),
                                             static_cast<int>(args.number("--csv-every", 0.5).value_or(1.0)));
-    csv->begin(loop.layout(), output::make_provenance(loop.layout(), args.positional()[0], loaded->content_sha256,
-                                                      loaded->engine.name, o.sample_rate_hz, "realtime"));
+    auto prov = output::make_provenance(loop.layout(), args.positional()[0], loaded->content_sha256, loaded->engine.name,
+                                        o.sample_rate_hz, "realtime");
+    for (const auto& d : runtime::rates_unlike_the_dbc(bridge_options.profile)) prov.notes.push_back("CAN: " + d);
+    csv->begin(loop.layout(), prov);
   }
   std::unique_ptr<output::AtomicFile> log_file;
   std::FILE* log = nullptr;

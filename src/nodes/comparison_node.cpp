@@ -23,12 +23,6 @@ namespace {
 using valvetrain_hil::analysis::AngleReference;
 using valvetrain_hil::analysis::ChannelBuilder;
 
-std::string verdict(const valvetrain_hil::analysis::CurveMetrics& m) {
-  if (m.pearson_r >= 0.9 && m.sg_comprehensive <= 0.2) return "good";
-  if (m.pearson_r >= 0.7 && m.sg_comprehensive <= 0.4) return "fair";
-  return "poor";
-}
-
 class ComparisonNode {
  public:
   ComparisonNode() : pnh_("~"), diagnostics_(nh_, pnh_) {
@@ -75,26 +69,26 @@ class ComparisonNode {
   static double unwrap_step(const AngleReference& r, double angle) {
     return r.angle_rad.empty() ? 0.0 : std::abs(std::remainder(angle - r.angle_rad.back(), 2 * M_PI)) / (2 * M_PI);
   }
-  void on_measured_batch(const valvetrain_hil::AccelerometerBatch& b) {
+  /// Feeds one side; a message that breaks the window (indices backwards, stamps not
+  /// advancing) is counted and the window starts again.
+  template <typename Feed>
+  void guarded(Feed feed) {
     std::lock_guard<std::mutex> lock(mutex_);
     try {
-      measured_.add_batch(b.header.stamp.toSec(), b.first_sample_index, b.sample_rate, b.samples);
+      feed();
     } catch (const std::invalid_argument& e) {
       ++bad_messages_;
       last_error_ = e.what();
       reset_window();
     }
   }
+  void on_measured_batch(const valvetrain_hil::AccelerometerBatch& b) {
+    guarded([&] { measured_.add_batch(b.header.stamp.toSec(), b.first_sample_index, b.sample_rate, b.samples); });
+  }
   void on_measured_imu(const sensor_msgs::Imu& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
     const auto& a = m.linear_acceleration;
-    try {
-      measured_.add_sample(m.header.stamp.toSec(), axis_ == "x" ? a.x : axis_ == "y" ? a.y : a.z, imu_period_s_);
-    } catch (const std::invalid_argument& e) {
-      ++bad_messages_;
-      last_error_ = e.what();
-      reset_window();
-    }
+    const double v = axis_ == "x" ? a.x : axis_ == "y" ? a.y : a.z;
+    guarded([&] { measured_.add_sample(m.header.stamp.toSec(), v, imu_period_s_); });
   }
   void on_measured_cam(const valvetrain_hil::CamState& s) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -103,14 +97,7 @@ class ComparisonNode {
     measured_ref_.angle_rad.push_back(s.angle);
   }
   void on_simulated_batch(const valvetrain_hil::AccelerometerBatch& b) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    try {
-      simulated_.add_batch(b.header.stamp.toSec(), b.first_sample_index, b.sample_rate, b.samples);
-    } catch (const std::invalid_argument& e) {
-      ++bad_messages_;
-      last_error_ = e.what();
-      reset_window();
-    }
+    guarded([&] { simulated_.add_batch(b.header.stamp.toSec(), b.first_sample_index, b.sample_rate, b.samples); });
   }
   void on_simulated_cam(const valvetrain_hil::CamState& s) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -163,7 +150,7 @@ class ComparisonNode {
       r.measured_peak_hz = c.psd_peaks.empty() ? NAN : c.psd_peaks.front().measured.frequency;
       r.simulated_peak_hz = c.psd_peaks.empty() || !c.psd_peaks.front().simulated ? NAN
                                                                                   : c.psd_peaks.front().simulated->frequency;
-      r.verdict = verdict(m);
+      r.verdict = valvetrain_hil::analysis::verdict(m);
       report_pub_.publish(r);
       last_ = r;
       ++windows_;

@@ -178,6 +178,11 @@ class SimulatorNode {
       const auto load = runtime::check_bus_load(p, layout.element_names.size());
       ROS_INFO("CAN: %s profile, %.0f/%.0f kbit/s, expected bus load %.1f %% (limit %.0f %%)", p.name(),
                p.nominal_bitrate / 1e3, p.data_bitrate / 1e3, 100.0 * load.total, 100.0 * p.load_limit);
+      if (!can_interface_.empty())  // reported at start and in the metadata of what is recorded
+        for (const auto& d : runtime::rates_unlike_the_dbc(p)) {
+          ROS_WARN("CAN: configured rate: %s", d.c_str());
+          prov_.notes.push_back("CAN: " + d);
+        }
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(std::string("~can/: ") + e.what());
     }

@@ -55,6 +55,7 @@ void CsvSink::begin(const model::OutputLayout& layout, const Provenance& p) {
   std::string nm;
   for (const auto& f : p.fields_not_modelled) nm += (nm.empty() ? "" : " ") + f;
   std::fprintf(out_, "# fields_not_modelled (NaN): %s\n", nm.empty() ? "none" : nm.c_str());
+  for (const auto& n : p.notes) std::fprintf(out_, "# note: %s\n", n.c_str());
   std::fprintf(out_, "time_s,cam_angle_rad,cam_speed_rad_s,drive_torque_Nm");
   for (const auto& name : layout.element_names)
     for (const auto& col : csv_element_columns()) std::fprintf(out_, ",%s.%s", name.c_str(), col.c_str());

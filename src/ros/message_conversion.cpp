@@ -90,6 +90,7 @@ SimulationMetadata make_metadata(const output::Provenance& p, const ros::Time& s
   m.element_names = p.element_names;
   for (const auto& n : p.element_names) m.element_graph_names.push_back(model::to_graph_name(n));
   m.fields_not_modelled = p.fields_not_modelled;
+  m.notes = p.notes;
   return m;
 }
 

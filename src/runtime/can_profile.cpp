@@ -116,4 +116,31 @@ CanCadence can_cadence(const CanProfile& p, double fs) {
   return c;
 }
 
+std::vector<std::string> rates_unlike_the_dbc(const CanProfile& p) {
+  // The DBC's GenMsgCycleTime of the frames each rate drives (test_can_profile.py checks
+  // these against config/valvetrain_hil.dbc).
+  const bool fd = p.kind == CanBusKind::Fd;
+  struct Row {
+    const char* what;
+    double rate, dbc_ms;
+  };
+  const Row rows[] = {{fd ? "cam state (vt_cam_state)" : "cam state (vt_cam_state_classic, vt_cam_time_classic)",
+                       p.rates.cam_state_hz, fd ? 1.0 : 5.0},
+                      {"contacts (vt_contact_*)", p.rates.contact_hz, 5.0},
+                      {fd ? "accelerometers (vt_accel_*)" : "accelerometers (vt_accel_classic_*)",
+                       p.rates.accel_hz / p.accel_batch(), fd ? 3.0 : 6.0},
+                      {"status (vt_status)", p.rates.status_hz, 100.0}};
+  std::vector<std::string> out;
+  for (const Row& r : rows) {
+    const double dbc_hz = 1000.0 / r.dbc_ms;
+    if (std::abs(r.rate - dbc_hz) > 1e-6 * dbc_hz) {
+      char line[200];
+      std::snprintf(line, sizeof line, "%s at %g frames/s (the DBC's GenMsgCycleTime: %g ms, %g frames/s)", r.what,
+                    r.rate, r.dbc_ms, dbc_hz);
+      out.push_back(line);
+    }
+  }
+  return out;
+}
+
 }  // namespace valvetrain_hil::runtime

@@ -7,13 +7,14 @@ import unittest
 
 import rospy
 import rostest
-from valvetrain_hil.msg import CamState, SimulatorStatus
+from valvetrain_hil.msg import CamState, SimulationMetadata, SimulatorStatus
 
 
 class BenchMissingInterfaceTest(unittest.TestCase):
     def test_ros_outputs_go_on_and_can_is_degraded_with_the_reason(self):
         rospy.init_node("bench_missing_interface_check")
-        cam, status = [], []
+        cam, status, meta = [], [], []
+        rospy.Subscriber("/valvetrain/metadata", SimulationMetadata, meta.append, queue_size=10)
         rospy.Subscriber("/valvetrain/cam_state", CamState, cam.append, queue_size=10000)
         rospy.Subscriber("/valvetrain/status", SimulatorStatus, status.append, queue_size=100)
         deadline = time.time() + 30
@@ -26,6 +27,9 @@ class BenchMissingInterfaceTest(unittest.TestCase):
         self.assertIn("vtnosuch0", st.can_state)
         self.assertTrue("no CAN support" in st.can_state or "no such interface" in st.can_state, st.can_state)
         self.assertFalse(st.degraded)  # the model itself keeps up
+        self.assertTrue(meta, "no metadata")
+        self.assertTrue(any("contacts (vt_contact_*) at 100 frames/s" in n and "GenMsgCycleTime: 5 ms" in n
+                            for n in meta[-1].notes), meta[-1].notes)
 
 
 if __name__ == "__main__":

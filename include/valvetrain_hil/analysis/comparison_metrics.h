@@ -28,4 +28,7 @@ struct CurveMetrics {
 ///         measured curve that is all zero
 CurveMetrics compare_curves(const std::vector<double>& measured, const std::vector<double>& computed);
 
+/// "good" (r >= 0.9 and C <= 0.2), "fair" (r >= 0.7 and C <= 0.4), else "poor" (README).
+const char* verdict(const CurveMetrics& m);
+
 }  // namespace valvetrain_hil::analysis

@@ -23,6 +23,7 @@ struct Provenance {
   double model_time_origin_s = 0.0;  ///< stamp (s since the epoch) of model time 0
   std::vector<std::string> element_names;
   std::vector<std::string> fields_not_modelled;
+  std::vector<std::string> notes;  ///< settings unlike their documented defaults (a CAN rate unlike the DBC's)
 };
 
 /// Project version and git revision compiled into this build.

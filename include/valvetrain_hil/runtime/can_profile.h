@@ -68,6 +68,10 @@ BusLoad bus_load(const CanProfile& profile, std::size_t elements);
 /// that take most of the bus and the rates that would fit; returns the load otherwise.
 BusLoad check_bus_load(const CanProfile& profile, std::size_t elements);
 
+/// "contacts (vt_contact_*) at 50 frames/s (the DBC's GenMsgCycleTime: 5 ms, 200 frames/s)"
+/// for every rate that is not the DBC's cycle time; empty when all are.
+std::vector<std::string> rates_unlike_the_dbc(const CanProfile& p);
+
 /// The sample counts between frames at `sample_rate_hz`; throws std::invalid_argument naming
 /// a rate that does not divide it.
 struct CanCadence {
