@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test bench clean
+.PHONY: all deps build demo test bench can-code clean
 
 all: build
 
@@ -69,6 +69,10 @@ bench: build
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_rt_node config/engine_4cyl_diesel.yaml bench/results.json 60
 	@echo "the comparison on an hour of a 20 kHz channel against merely reading it (rosbag C++ API):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_compare $(VALVETRAIN) bench/results.json $(BUILD)/bench_compare
+
+# The frames' C code from config/valvetrain_hil.dbc (commit the result).
+can-code: deps
+	@scripts/generate_can_code.sh
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log out
