@@ -160,3 +160,47 @@ TEST(CanBridge, UnderBackPressureTheSafetyFramesGoFirstAndTheOldestAccelerometer
   EXPECT_GE(cam, 95);  // ~0.1 s of cam-state frames at 1 kHz: none of them dropped
   EXPECT_EQ(rig.bridge->counts().backpressure, 100u);
 }
+
+TEST(CanBridge, ErrorFramesTellTheBusStateAndBusOffDegradesTheStatusFrame) {
+  Rig rig;
+  rig.loop->start();
+  rig.run_to(0.05, 0.0);
+  can::CanFrame e;
+  e.id = can::error_class::kController;
+  e.data[1] = can::controller_status::kTxPassive;
+  rig.bus.inject_error_frame(0, e);
+  rig.run_to(0.1, 0.0);
+  EXPECT_EQ(rig.bridge->bus_state(), can::BusState::Passive);
+  EXPECT_EQ(rig.bridge->counts().error_passive, 1u);
+  EXPECT_FALSE(rig.bridge->degraded());  // error-passive still talks
+  e = can::CanFrame();
+  e.id = can::error_class::kBusOff;
+  rig.bus.inject_error_frame(0, e);
+  rig.bus.fail_sends(1000000, can::SendResult::Down);  // a bus-off controller sends nothing
+  rig.run_to(0.15, 0.0);
+  EXPECT_EQ(rig.bridge->bus_state(), can::BusState::BusOff);
+  EXPECT_EQ(rig.bridge->counts().bus_off, 1u);
+  EXPECT_TRUE(rig.bridge->degraded());
+  EXPECT_TRUE(rig.bridge->snapshot().degraded);
+  // The controller restarts: frames go out again, the last status frame says can_bus until then.
+  rig.bus.fail_sends(0, can::SendResult::Down);
+  e = can::CanFrame();
+  e.id = can::error_class::kRestarted;
+  rig.bus.inject_error_frame(0, e);
+  can::CanFrame f;
+  while (rig.bus.b().receive(f)) {
+  }
+  rig.run_to(0.45, 0.0);
+  rig.loop->stop();
+  EXPECT_EQ(rig.bridge->bus_state(), can::BusState::Active);
+  EXPECT_FALSE(rig.bridge->degraded());
+  bool saw_status = false;
+  while (rig.bus.b().receive(f))
+    if (f.id == VALVETRAIN_HIL_VT_STATUS_FRAME_ID) {
+      valvetrain_hil_vt_status_t m{};
+      valvetrain_hil_vt_status_unpack(&m, f.data.data(), f.length);
+      EXPECT_NE(m.degraded_reason, 5);  // no longer can_bus
+      saw_status = true;
+    }
+  EXPECT_TRUE(saw_status);
+}

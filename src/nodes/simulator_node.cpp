@@ -348,7 +348,10 @@ class SimulatorNode {
     if (bridge_ready_.load()) {
       const auto snap = bridge_->snapshot();
       m.can_degraded = snap.degraded;
-      if (snap.degraded) m.can_state = "bench speed lost";
+      if (snap.degraded)
+        m.can_state = snap.bus_state == can::BusState::BusOff ? "bus-off" : "bench speed lost";
+      else if (snap.bus_state != can::BusState::Active)
+        m.can_state = can_state_ + ", " + can::to_string(snap.bus_state);
       m.can_frames_sent = snap.counts.sent;
       m.can_backpressure = snap.counts.backpressure;
       m.can_bad_frames = snap.bench.bad_crc + snap.bench.bad_counter + snap.bench.wrong_length;
@@ -390,6 +393,13 @@ class SimulatorNode {
     d.add("model time [s]", st.model_time_s);
     d.add("integrator", prov_integrator_);
     d.add("CAN", can_interface_.empty() ? std::string("off") : can_interface_ + ": " + can_state_);
+    if (bridge_ready_.load()) {
+      const auto snap = bridge_->snapshot();
+      d.add("CAN bus state", can::to_string(snap.bus_state));
+      d.add("CAN error frames (bus-off / error-passive / controller)",
+            std::to_string(snap.counts.error_frames) + " (" + std::to_string(snap.counts.bus_off) + " / " +
+                std::to_string(snap.counts.error_passive) + " / " + std::to_string(snap.counts.controller_errors) + ")");
+    }
     d.add("solver steps", st.solver.steps);
     d.add("solver RHS evaluations", st.solver.rhs_evaluations);
     d.add("solver last step [us]", 1e6 * st.solver.last_step_s);

@@ -18,6 +18,7 @@ bool CanBridge::try_send(const can::CanFrame& f) {
   switch (bus_.send(f)) {
     case can::SendResult::Sent:
       ++counts_.sent;
+      if (bus_state_ == can::BusState::BusOff) bus_state_ = can::BusState::Active;  // it is sending again
       if (log_) log_(f, true);
       return true;
     case can::SendResult::Backpressure: ++counts_.backpressure; return false;
@@ -61,7 +62,7 @@ void CanBridge::receive(double now_s) {
     ++counts_.received;
     if (log_) log_(f, false);
     if (f.error_frame) {
-      ++counts_.error_frames;
+      on_error_frame(f);
       continue;
     }
     if (BenchFrameDecoder::is_speed(f)) {
@@ -88,12 +89,34 @@ void CanBridge::receive(double now_s) {
     }
     last_bench_state_ = st;
   }
-  can_degraded_ = st == BenchSpeedInput::State::Lost;
+  can_degraded_ = st == BenchSpeedInput::State::Lost || bus_state_ == can::BusState::BusOff;
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_.counts = counts_;
   snapshot_.bench = bench_.counts();
   snapshot_.bench_state = st;
   snapshot_.degraded = can_degraded_;
+  snapshot_.bus_state = bus_state_;
+}
+
+void CanBridge::on_error_frame(const can::CanFrame& f) {
+  ++counts_.error_frames;
+  if (f.id & can::error_class::kBusOff) {
+    ++counts_.bus_off;
+    bus_state_ = can::BusState::BusOff;
+  }
+  if (f.id & can::error_class::kRestarted) bus_state_ = can::BusState::Active;
+  if (f.id & can::error_class::kController) {
+    ++counts_.controller_errors;
+    const std::uint8_t c = f.data[1];
+    if (c & (can::controller_status::kRxPassive | can::controller_status::kTxPassive)) {
+      ++counts_.error_passive;
+      if (bus_state_ != can::BusState::BusOff) bus_state_ = can::BusState::Passive;
+    } else if (c & (can::controller_status::kRxWarning | can::controller_status::kTxWarning)) {
+      if (bus_state_ == can::BusState::Active) bus_state_ = can::BusState::Warning;
+    } else if (c & can::controller_status::kActive) {
+      if (bus_state_ != can::BusState::BusOff) bus_state_ = can::BusState::Active;
+    }
+  }
 }
 
 void CanBridge::poll(double now_s) {
@@ -127,7 +150,10 @@ void CanBridge::on_sample(const StampedSample& slot) {
     CanStatus cs;
     cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
     cs.degraded = st.degraded || can_degraded_;
-    cs.degraded_reason = can_degraded_ ? 4 : static_cast<std::uint8_t>(st.degraded_reason);
+    // The DBC's value table: 4 bench_speed_lost, 5 can_bus; the loop's own reasons below.
+    cs.degraded_reason = bus_state_ == can::BusState::BusOff ? 5
+                         : can_degraded_                      ? 4
+                                                              : static_cast<std::uint8_t>(st.degraded_reason);
     cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
     cs.deadline_misses = st.deadline_misses;
     cs.solver_errors = st.solver_errors;

@@ -17,6 +17,26 @@ struct CanFrame {
   double receive_time_s = 0.0;     ///< CLOCK_REALTIME stamp of reception (receive only)
 };
 
+/// Error frames as SocketCAN encodes them (linux/can/error.h): the class in the identifier's
+/// bits, the controller's state in data[1] for a controller error.
+namespace error_class {
+inline constexpr std::uint32_t kController = 0x004, kBusOff = 0x040, kRestarted = 0x100;
+}
+namespace controller_status {
+inline constexpr std::uint8_t kRxWarning = 0x04, kTxWarning = 0x08, kRxPassive = 0x10, kTxPassive = 0x20, kActive = 0x40;
+}
+/// The controller's state as the error frames tell it.
+enum class BusState : std::uint8_t { Active = 0, Warning = 1, Passive = 2, BusOff = 3 };
+inline const char* to_string(BusState s) {
+  switch (s) {
+    case BusState::Active: return "error-active";
+    case BusState::Warning: return "error-warning";
+    case BusState::Passive: return "error-passive";
+    case BusState::BusOff: return "bus-off";
+  }
+  return "?";
+}
+
 enum class SendResult {
   Sent,
   Backpressure,  ///< the transmit queue is full (ENOBUFS / EAGAIN): count it, not fatal

@@ -34,6 +34,7 @@ class CanBridge {
   struct Counts {
     std::uint64_t sent = 0, backpressure = 0, bus_down = 0, received = 0, error_frames = 0, commands = 0;
     std::uint64_t dropped = 0;  ///< frames given up under back-pressure (the oldest of lower priority first)
+    std::uint64_t bus_off = 0, error_passive = 0, controller_errors = 0;  ///< from error frames
   };
   /// @param log called with every frame sent and received (a candump log), may be empty
   CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions options,
@@ -54,6 +55,7 @@ class CanBridge {
     BenchSpeedInput::Counts bench;
     BenchSpeedInput::State bench_state = BenchSpeedInput::State::NeverSeen;
     bool degraded = false;
+    can::BusState bus_state = can::BusState::Active;
   };
   Snapshot snapshot() const {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
@@ -61,6 +63,9 @@ class CanBridge {
   }
   const BenchSpeedInput& bench_speed() const { return bench_; }
   bool degraded() const { return can_degraded_; }
+  /// The controller's state by its error frames; bus-off degrades the CAN side (status reason
+  /// can_bus) until the controller says it restarted or a frame goes out again.
+  can::BusState bus_state() const { return bus_state_; }
 
  private:
   /// Priority of a frame under back-pressure: safety frames (cam state, status) first, then the
@@ -90,6 +95,8 @@ class CanBridge {
   Counts counts_;
   CanCadence cadence_;
   bool can_degraded_ = false;
+  can::BusState bus_state_ = can::BusState::Active;
+  void on_error_frame(const can::CanFrame& f);
   mutable std::mutex snapshot_mutex_;
   Snapshot snapshot_;
   BenchSpeedInput::State last_bench_state_ = BenchSpeedInput::State::NeverSeen;
