@@ -65,6 +65,11 @@ void ReadingAngle::add_reading(double t, double wrapped) {
   readings_.emplace_back(t, readings_.back().second + std::remainder(wrapped - readings_.back().second, 2 * M_PI));
 }
 
+void ReadingAngle::add_unwrapped(double t, double angle) {
+  if (!readings_.empty() && !(t > readings_.back().first)) return;
+  readings_.emplace_back(t, angle);
+}
+
 double ReadingAngle::angle(double t) {
   if (readings_.size() < 2) throw std::invalid_argument("cam angle: fewer than 2 readings");
   while (cursor_ + 2 < readings_.size() && readings_[cursor_ + 1].first < t) ++cursor_;

@@ -39,6 +39,8 @@ const char* const kHelp =
     "  --reference TOPIC      the measurement's cam state (default /valvetrain/cam_state when the bag\n"
     "                         has it; without one the simulation's mean speed is used and the phase\n"
     "                         found by correlation, and the report says so)\n"
+    "  --reference-type T     cam_state (default: our CamState) or pulse (sensor_msgs/TimeReference once\n"
+    "                         per cam revolution, stamped when the cam passes --pulse-angle-deg, default 0)\n"
     "  --simulated-reference TOPIC   the simulation's cam state (default /valvetrain/cam_state)\n"
     "  --axis x|y|z           axis of sensor_msgs/Imu channels (default z)\n"
     "  --points-per-cycle N   angle grid (default 1024)\n"
@@ -104,7 +106,8 @@ int run_compare(const std::vector<std::string>& argv) {
     return 0;
   }
   const Arguments args(argv, {"--measured", "--simulated", "--report", "--topic", "--reference", "--simulated-reference",
-                              "--axis", "--points-per-cycle", "--model", "--model-kind", "--element"},
+                              "--axis", "--points-per-cycle", "--model", "--model-kind", "--element",
+                              "--reference-type", "--pulse-angle-deg"},
                        {"--no-plots", "--quiet"});
   for (const char* required : {"--measured", "--report"})
     if (!args.has(required)) throw UsageError(std::string(required) + " is required\n" + kHelp);
@@ -149,6 +152,13 @@ int run_compare(const std::vector<std::string>& argv) {
       for (const auto& t : ros_glue::bag_topics(measured_bag))
         if (t.rfind("/valvetrain/cam_state ", 0) == 0) meas_ref_topic = "/valvetrain/cam_state";
     const std::string axis = args.value("--axis").value_or("z");
+    ros_glue::ReferenceTopic meas_ref{meas_ref_topic, false, 0.0};
+    const std::string ref_type = args.value("--reference-type").value_or("cam_state");
+    if (ref_type != "cam_state" && ref_type != "pulse")
+      throw UsageError("--reference-type '" + ref_type + "': expected cam_state or pulse");
+    meas_ref.pulse = ref_type == "pulse";
+    if (meas_ref.pulse && meas_ref_topic.empty()) throw UsageError("--reference-type pulse needs --reference TOPIC");
+    meas_ref.pulse_angle_rad = args.number("--pulse-angle-deg", -1e9).value_or(0.0) * M_PI / 180;
 
     fs::remove_all(partial);
     fs::create_directories(partial);
@@ -168,10 +178,12 @@ int run_compare(const std::vector<std::string>& argv) {
       std::string element;  // with --model: the element, for its cam lift under the averages
       const auto simulate_side = [&] {
         if (!loaded) {
-          simulated = ros_glue::analyse_accelerometer(simulated_bag, st, "z", sim_ref_topic, 0.0, N, o.welch_segment);
+          simulated = ros_glue::analyse_accelerometer(simulated_bag, st, "z", {sim_ref_topic, false, 0.0}, 0.0, N,
+                                                      o.welch_segment);
           return;
         }
-        if (meas_ref_topic.empty()) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
+        if (meas_ref_topic.empty() || meas_ref.pulse)
+          throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC, a CamState)");
         element = args.value("--element").value_or("");
         if (element.empty())
           for (const auto& cam : loaded->engine.cams)
@@ -183,17 +195,20 @@ int run_compare(const std::vector<std::string>& argv) {
                                           o.welch_segment, !args.flag("--quiet"));
       };
       if (!meas_ref_topic.empty()) {
-        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, meas_ref_topic, 0.0, N, o.welch_segment);
+        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, meas_ref, 0.0, N, o.welch_segment);
         simulate_side();
       } else {
         if (loaded) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
         simulate_side();
-        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, "", simulated->mean_speed_rpm() * M_PI / 30.0, N,
+        measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, {}, simulated->mean_speed_rpm() * M_PI / 30.0, N,
                                                    o.welch_segment);
       }
       const analysis::ChannelComparison c = analysis::compare_analyses(
           *measured, *simulated,
-          meas_ref_topic.empty() ? "" : "cam angle from " + measured_bag + ":" + meas_ref_topic + " (cam_state)", o);
+          meas_ref_topic.empty() ? ""
+                                 : "cam angle from " + measured_bag + ":" + meas_ref_topic +
+                                       (meas_ref.pulse ? " (once-per-revolution pulse)" : " (cam_state)"),
+          o);
       const std::string name = channel_name(mt);
       const auto& m = c.metrics;
       json ch = {{"name", name},

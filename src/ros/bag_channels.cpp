@@ -5,6 +5,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/Imu.h>
+#include <sensor_msgs/TimeReference.h>
 #include <valvetrain_hil/AccelerometerBatch.h>
 #include <valvetrain_hil/CamState.h>
 
@@ -134,8 +135,9 @@ analysis::AngleReference read_cam_state(const std::string& path, const std::stri
 }
 
 analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const std::string& topic, const std::string& axis,
-                                                const std::string& reference_topic, double assumed_speed_rad_s,
+                                                const ReferenceTopic& reference, double assumed_speed_rad_s,
                                                 int points_per_cycle, std::size_t welch_segment) {
+  const std::string& reference_topic = reference.topic;
   auto bag = open_bag(path);
   const std::string type = datatype(*bag, path, topic);
   const std::string source = path + ":" + topic;
@@ -145,8 +147,11 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
   if (type == "sensor_msgs/Imu" && axis != "x" && axis != "y" && axis != "z")
     throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
   const bool referenced = !reference_topic.empty();
-  if (referenced && datatype(*bag, path, reference_topic) != "valvetrain_hil/CamState")
-    throw BagReadError(path + ":" + reference_topic + ": a cam-angle reference is valvetrain_hil/CamState");
+  const char* const wanted = reference.pulse ? "sensor_msgs/TimeReference" : "valvetrain_hil/CamState";
+  if (referenced && datatype(*bag, path, reference_topic) != wanted)
+    throw BagReadError(path + ":" + reference_topic + ": type " + datatype(*bag, path, reference_topic) + "; a " +
+                       (reference.pulse ? "once-per-revolution pulse" : "cam-angle reference") + " is " + wanted);
+  double pulses = 0.0;
   analysis::ChannelAnalysis out(source, type, points_per_cycle, welch_segment);
   analysis::ReadingAngle angle;
   // Samples wait here until the reference has a reading at or after them; a NaN value marks
@@ -220,6 +225,8 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
         }
       } else if (const auto s = m.instantiate<valvetrain_hil::CamState>()) {
         angle.add_reading(stamp(s->header.stamp), s->angle);
+      } else if (const auto p = m.instantiate<sensor_msgs::TimeReference>()) {
+        angle.add_unwrapped(stamp(p->header.stamp), reference.pulse_angle_rad + 2 * M_PI * pulses++);
       }
       drain(false);
     }
@@ -231,7 +238,8 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
       out.set_sample_rate(1.0 / period);
       for (const auto& [te, xe] : early) add_imu(te, xe);
     }
-    if (referenced && angle.empty()) throw BagReadError(path + ":" + reference_topic + ": fewer than 2 cam states");
+    if (referenced && angle.empty())
+      throw BagReadError(path + ":" + reference_topic + (reference.pulse ? ": fewer than 2 pulses" : ": fewer than 2 cam states"));
     drain(true);
     out.end_run();
   } catch (const std::invalid_argument& e) {

@@ -25,6 +25,8 @@ def bags(tmp_path_factory):
         "drift": synthetic_bags.write(d / "drift.bag", kind="imu", drift=0.05, duration=1.5),
         "gap": synthetic_bags.write(d / "gap.bag", kind="imu", duration=1.5, drop=[(4000, 4500)]),
         "noref": synthetic_bags.write(d / "noref.bag", kind="imu", delay_rad=1.0, duration=1.5, with_cam_state=False),
+        "pulse": synthetic_bags.write(d / "pulse.bag", kind="imu", drift=0.05, duration=1.5, with_cam_state=False,
+                                      with_pulses=True),
         "dir": d,
     }
 
@@ -196,3 +198,13 @@ def test_a_five_percent_stiffer_valve_train_moves_the_mode_by_the_square_root(tm
     assert mode["simulated_minus_measured_percent"] == pytest.approx(100 * (math.sqrt(1.05) - 1), abs=0.5)
     assert ch["metrics"]["pearson_r"] < 0.9 and ch["metrics"]["sprague_geers_phase"] > 0.1
     assert "valve-train mode" in p.stdout
+
+
+def test_a_once_per_revolution_pulse_is_a_reference(bags):
+    """The measured cam angle from a sensor_msgs/TimeReference pulse at each revolution (the
+    speed drifting 5 %/s, linear between pulses): the curve comes back, phase included."""
+    ch, p = compare(bags, "pulse", "/bench/accel", "--reference", "/bench/cam_pulse", "--reference-type", "pulse")
+    assert not ch["aligned_by_correlation"] and "once-per-revolution pulse" in ch["alignment"]
+    assert ch["metrics"]["pearson_r"] > 0.99 and abs(ch["metrics"]["shift_deg"]) < 0.5
+    _, p = compare(bags, "pulse", "/bench/accel", "--reference", "/bench/accel", "--reference-type", "pulse", ok=False)
+    assert p.returncode == 2 and "sensor_msgs/TimeReference" in p.stderr

@@ -60,6 +60,8 @@ class ChannelAnalysis {
 class ReadingAngle {
  public:
   void add_reading(double t_s, double wrapped_rad);
+  /// A reading already unwrapped (a once-per-revolution pulse: the angle counts turns).
+  void add_unwrapped(double t_s, double angle_rad);
   /// Whether the angle at t can be interpolated now.
   bool ready(double t_s) const { return readings_.size() >= 2 && readings_.back().first >= t_s; }
   /// Interpolated (or, past the readings, extrapolated) unwrapped angle; t non-decreasing over calls.

@@ -26,12 +26,21 @@ analysis::SampledChannel read_accelerometer(const std::string& bag, const std::s
 /// @throws BagReadError
 analysis::AngleReference read_cam_state(const std::string& bag, const std::string& topic);
 
+/// The cam-angle reference of a recording: its topic ("" for none), and whether it is our
+/// CamState or a once-per-cam-revolution pulse (sensor_msgs/TimeReference, its header stamp
+/// the moment the cam passes `pulse_angle_rad`).
+struct ReferenceTopic {
+  std::string topic;
+  bool pulse = false;
+  double pulse_angle_rad = 0.0;
+};
+
 /// One side of a comparison read in one pass over the bag, in memory that does not grow with
-/// the recording (ChannelAnalysis): the channel and, if `reference_topic` is not empty, its
-/// CamState reference interleaved; without one the angle is speed x (t - first stamp).
+/// the recording (ChannelAnalysis): the channel and, if the reference has a topic, its readings
+/// interleaved; without one the angle is speed x (t - first stamp).
 /// @throws BagReadError
 analysis::ChannelAnalysis analyse_accelerometer(const std::string& bag, const std::string& topic, const std::string& axis,
-                                                const std::string& reference_topic, double assumed_speed_rad_s,
+                                                const ReferenceTopic& reference, double assumed_speed_rad_s,
                                                 int points_per_cycle, std::size_t welch_segment);
 
 /// The topics of a bag with their types, "topic (type)" per entry, sorted.
