@@ -57,7 +57,8 @@ std::vector<double> rotated(const std::vector<double>& v, double shift_rad) {
 }  // namespace
 
 ChannelComparison compare_analyses(const ChannelAnalysis& measured, const ChannelAnalysis& simulated,
-                                   const std::string& measured_alignment, const ComparisonOptions& o) {
+                                   const std::string& measured_alignment, const ComparisonOptions& o,
+                                   bool half_turn_ambiguous) {
   ChannelComparison r;
   r.measured_source = measured.source();
   r.simulated_source = simulated.source();
@@ -69,6 +70,22 @@ ChannelComparison compare_analyses(const ChannelAnalysis& measured, const Channe
   r.simulated_mean_speed_rpm = simulated.mean_speed_rpm();
   r.metrics = compare_curves(r.measured.mean, r.simulated.mean);
   r.alignment = measured_alignment;
+  if (half_turn_ambiguous && !measured_alignment.empty()) {
+    const std::vector<double> half = rotated(r.measured.mean, M_PI);
+    const CurveMetrics other = compare_curves(half, r.simulated.mean);
+    const bool moved = other.pearson_r > r.metrics.pearson_r;
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "; TDC pulse: the cam phase is ambiguous by 180 deg, resolved by correlation with the simulation "
+                  "(r %.3f as recorded, %.3f moved by 180 deg: %s)",
+                  r.metrics.pearson_r, other.pearson_r, moved ? "moved" : "kept");
+    r.alignment += text;
+    if (moved) {
+      r.measured.mean = half;
+      r.measured.std_dev = rotated(r.measured.std_dev, M_PI);
+      r.metrics = other;
+    }
+  }
   if (measured_alignment.empty()) {
     // Move the measurement by the shift found, so that the curves (and the metrics) compare
     // like with like; the shift itself says where the measurement's cycle starts.

@@ -39,8 +39,10 @@ const char* const kHelp =
     "  --reference TOPIC      the measurement's cam state (default /valvetrain/cam_state when the bag\n"
     "                         has it; without one the simulation's mean speed is used and the phase\n"
     "                         found by correlation, and the report says so)\n"
-    "  --reference-type T     cam_state (default: our CamState) or pulse (sensor_msgs/TimeReference once\n"
+    "  --reference-type T     cam_state (default: our CamState), pulse (sensor_msgs/TimeReference once\n"
     "                         per cam revolution, stamped when the cam passes --pulse-angle-deg, default 0)\n"
+    "                         or tdc (the same once per crank revolution: the half turn is resolved by\n"
+    "                         correlation with the simulation, and the report says so)\n"
     "  --simulated-reference TOPIC   the simulation's cam state (default /valvetrain/cam_state)\n"
     "  --axis x|y|z           axis of sensor_msgs/Imu channels (default z)\n"
     "  --points-per-cycle N   angle grid (default 1024)\n"
@@ -154,9 +156,10 @@ int run_compare(const std::vector<std::string>& argv) {
     const std::string axis = args.value("--axis").value_or("z");
     ros_glue::ReferenceTopic meas_ref{meas_ref_topic, false, 0.0};
     const std::string ref_type = args.value("--reference-type").value_or("cam_state");
-    if (ref_type != "cam_state" && ref_type != "pulse")
-      throw UsageError("--reference-type '" + ref_type + "': expected cam_state or pulse");
-    meas_ref.pulse = ref_type == "pulse";
+    if (ref_type != "cam_state" && ref_type != "pulse" && ref_type != "tdc")
+      throw UsageError("--reference-type '" + ref_type + "': expected cam_state, pulse or tdc");
+    meas_ref.pulse = ref_type == "pulse" || ref_type == "tdc";
+    meas_ref.tdc = ref_type == "tdc";
     if (meas_ref.pulse && meas_ref_topic.empty()) throw UsageError("--reference-type pulse needs --reference TOPIC");
     meas_ref.pulse_angle_rad = args.number("--pulse-angle-deg", -1e9).value_or(0.0) * M_PI / 180;
 
@@ -207,8 +210,10 @@ int run_compare(const std::vector<std::string>& argv) {
           *measured, *simulated,
           meas_ref_topic.empty() ? ""
                                  : "cam angle from " + measured_bag + ":" + meas_ref_topic +
-                                       (meas_ref.pulse ? " (once-per-revolution pulse)" : " (cam_state)"),
-          o);
+                                       (meas_ref.tdc     ? " (TDC pulse, once per crank revolution)"
+                                        : meas_ref.pulse ? " (once-per-revolution pulse)"
+                                                         : " (cam_state)"),
+          o, meas_ref.tdc);
       const std::string name = channel_name(mt);
       const auto& m = c.metrics;
       json ch = {{"name", name},

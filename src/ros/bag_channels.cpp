@@ -226,7 +226,7 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
       } else if (const auto s = m.instantiate<valvetrain_hil::CamState>()) {
         angle.add_reading(stamp(s->header.stamp), s->angle);
       } else if (const auto p = m.instantiate<sensor_msgs::TimeReference>()) {
-        angle.add_unwrapped(stamp(p->header.stamp), reference.pulse_angle_rad + 2 * M_PI * pulses++);
+        angle.add_unwrapped(stamp(p->header.stamp), reference.pulse_angle_rad + (reference.tdc ? M_PI : 2 * M_PI) * pulses++);
       }
       drain(false);
     }

@@ -25,7 +25,8 @@ def cycle_shape(theta):
 
 
 def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, delay_rad=0.0, noise=0.0,
-          kind="imu", drop=(), with_cam_state=True, with_pulses=False, stamp0=1000.0, seed=1):
+          kind="imu", drop=(), with_cam_state=True, with_pulses=False, pulse_every=2 * np.pi, pulse_first=0.0,
+          stamp0=1000.0, seed=1):
     """theta(t) = omega (t + drift t^2 / 2); the channel is gain * cycle_shape(theta - delay) +
     noise; `drop`: sample index ranges [a, b) left out (gaps)."""
     store = typestore()
@@ -52,12 +53,12 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                 m = CamState(header=Header(seq=0, stamp=stamp(stamp0 + tc), frame_id=""), model_time=tc,
                              angle=th % (2 * np.pi), speed=omega * (1 + drift * tc), drive_torque=0.0)
                 w.write(c, int((stamp0 + tc) * 1e9), store.serialize_ros1(m, "valvetrain_hil/msg/CamState"))
-        if with_pulses:  # sensor_msgs/TimeReference each time the cam passes angle 0
+        if with_pulses:  # sensor_msgs/TimeReference each time the cam passes pulse_first + k pulse_every
             TimeReference = store.types["sensor_msgs/msg/TimeReference"]
             c = w.add_connection("/bench/cam_pulse", "sensor_msgs/msg/TimeReference", typestore=store)
             k = 0
             while True:
-                target = 2 * np.pi * k
+                target = pulse_first + pulse_every * k
                 tp = target / omega if drift == 0 else (-1 + np.sqrt(1 + 2 * drift * target / omega)) / drift
                 if tp > duration:
                     break

@@ -25,6 +25,10 @@ def bags(tmp_path_factory):
         "drift": synthetic_bags.write(d / "drift.bag", kind="imu", drift=0.05, duration=1.5),
         "gap": synthetic_bags.write(d / "gap.bag", kind="imu", duration=1.5, drop=[(4000, 4500)]),
         "noref": synthetic_bags.write(d / "noref.bag", kind="imu", delay_rad=1.0, duration=1.5, with_cam_state=False),
+        # TDC pulses once per crank revolution, the first at cam angle 180 deg (the overlap TDC):
+        # counted from there, the recording's cycle is half a turn off until correlation says.
+        "tdc": synthetic_bags.write(d / "tdc.bag", kind="imu", duration=1.5, with_cam_state=False, with_pulses=True,
+                                    pulse_every=math.pi, pulse_first=math.pi),
         "pulse": synthetic_bags.write(d / "pulse.bag", kind="imu", drift=0.05, duration=1.5, with_cam_state=False,
                                       with_pulses=True),
         "dir": d,
@@ -208,3 +212,9 @@ def test_a_once_per_revolution_pulse_is_a_reference(bags):
     assert ch["metrics"]["pearson_r"] > 0.99 and abs(ch["metrics"]["shift_deg"]) < 0.5
     _, p = compare(bags, "pulse", "/bench/accel", "--reference", "/bench/accel", "--reference-type", "pulse", ok=False)
     assert p.returncode == 2 and "sensor_msgs/TimeReference" in p.stderr
+
+
+def test_tdc_pulses_leave_half_a_turn_that_correlation_resolves(bags):
+    ch, _ = compare(bags, "tdc", "/bench/accel", "--reference", "/bench/cam_pulse", "--reference-type", "tdc")
+    assert "ambiguous by 180 deg" in ch["alignment"] and ": moved)" in ch["alignment"]
+    assert ch["metrics"]["pearson_r"] > 0.99 and abs(ch["metrics"]["shift_deg"]) < 0.5

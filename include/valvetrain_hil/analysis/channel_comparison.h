@@ -54,8 +54,12 @@ struct ChannelComparison {
 /// angle came from, empty when it was the simulation's mean speed (then the phase is found by
 /// correlation and the measured average moved by it).
 /// @throws std::invalid_argument naming the side that holds no whole cam cycle
+/// `half_turn_ambiguous`: the measured cam angle is known up to half a revolution (a TDC
+/// pulse comes once per crank revolution): the measured average is also tried moved by 180 deg,
+/// and the one that correlates better with the simulation is kept, which the alignment says.
 ChannelComparison compare_analyses(const ChannelAnalysis& measured, const ChannelAnalysis& simulated,
-                                   const std::string& measured_alignment, const ComparisonOptions& o = ComparisonOptions());
+                                   const std::string& measured_alignment, const ComparisonOptions& o = ComparisonOptions(),
+                                   bool half_turn_ambiguous = false);
 
 /// Mean cam speed [rad/s] over a reference's readings.
 double mean_speed_of(const AngleReference& ref);

@@ -33,6 +33,9 @@ struct ReferenceTopic {
   std::string topic;
   bool pulse = false;
   double pulse_angle_rad = 0.0;
+  /// A TDC pulse: once per crank revolution, so the cam turns half a revolution between
+  /// pulses and which of them is cylinder 1's firing TDC is not known (resolved later).
+  bool tdc = false;
 };
 
 /// One side of a comparison read in one pass over the bag, in memory that does not grow with
