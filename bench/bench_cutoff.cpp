@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     rows.push_back({{"cutoff_hz", fc}, {"modal_coordinates", probe.retained().coordinates},
                     {"step_s", probe.step_s()}, {"real_time_factor_8_elements", duration / wall},
                     {"force_rms_error_in2_700rpm", err}});
-    } catch (const solver::SolverError& e) {
+    } catch (const std::runtime_error& e) {  // unstable (SolverError) or no quasi-static start
       // An unstable model has no speed or error worth the name: say so (README, "Two models").
       std::printf("%10.0f unstable: %s\n", fc, e.what());
       rows.push_back({{"cutoff_hz", fc}, {"unstable", e.what()}});

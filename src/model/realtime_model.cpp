@@ -517,7 +517,18 @@ void RealtimeModel::reset(double t0) {
   shaft_->fz.setZero();
   shaft_->torque.setZero();
   std::vector<double> x0(static_cast<std::size_t>(n_), 0.0);
-  static_state(t0, x0);
+  // Measured: 2 to 6 kHz settle to 1e-15 within 40-150 iterations; at 8 kHz with several
+  // elements the shaft/element alternation does not settle, and a start from it blows up in
+  // the first step. Refuse it, naming why, rather than start from a wrong state.
+  if (const double change = static_state(t0, x0); !(change < 1e-9)) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "the real-time model's quasi-static start does not converge at a %.0f Hz cut-off with %zu "
+                  "element(s) (the shaft/element alternation still moves %.3g after 100 iterations); measured "
+                  "to start at 2-6 kHz on the default engine (README, \"Two models\")",
+                  options_.cutoff_hz, elements_.size(), change);
+    throw std::runtime_error(msg);
+  }
   std::vector<double> x1 = x0;
   const double dt = 1e-7;
   static_state(t0 + dt, x1);

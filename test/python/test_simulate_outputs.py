@@ -204,3 +204,13 @@ def test_an_unstable_real_time_model_is_an_error_not_a_result(tmp_path):
     assert p.returncode == 2
     assert "went unstable" in p.stderr and "In.2 cam-tappet force" in p.stderr and "at t = " in p.stderr
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_a_real_time_start_that_does_not_converge_is_refused(tmp_path):
+    """At an 8 kHz cut-off with the eight elements the quasi-static start does not settle
+    (README): refused with exit 2 and why, nothing written."""
+    out = tmp_path / "run.csv"
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.01,
+                       "--cutoff-hz", 8000, "--out", out, "--quiet")
+    assert p.returncode == 2 and "quasi-static start does not converge" in p.stderr and "8 element(s)" in p.stderr
+    assert not list(tmp_path.iterdir())
