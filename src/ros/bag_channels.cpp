@@ -1,6 +1,5 @@
 #include "valvetrain_hil/ros/bag_channels.h"
 
-#include "valvetrain_hil/analysis/channel_builder.h"
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -36,14 +35,18 @@ std::unique_ptr<rosbag::Bag> open_bag(const std::string& path) {
   return bag;
 }
 
-std::string topics_of(rosbag::Bag& bag) {
+std::vector<std::string> topic_list(rosbag::Bag& bag) {
   rosbag::View all(bag);
   std::vector<std::string> names;
   for (const auto* c : all.getConnections()) names.push_back(c->topic + " (" + c->datatype + ")");
   std::sort(names.begin(), names.end());
   names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+std::string topics_of(rosbag::Bag& bag) {
   std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  for (const auto& n : topic_list(bag)) out += (out.empty() ? "" : ", ") + n;
   return out.empty() ? "none" : out;
 }
 
@@ -62,57 +65,7 @@ double stamp(const ros::Time& t) { return t.toSec(); }
 
 std::vector<std::string> bag_topics(const std::string& path) {
   auto bag = open_bag(path);
-  rosbag::View all(*bag);
-  std::vector<std::string> names;
-  for (const auto* c : all.getConnections()) names.push_back(c->topic + " (" + c->datatype + ")");
-  std::sort(names.begin(), names.end());
-  names.erase(std::unique(names.begin(), names.end()), names.end());
-  return names;
-}
-
-analysis::SampledChannel read_accelerometer(const std::string& path, const std::string& topic, const std::string& axis) {
-  auto bag = open_bag(path);
-  const std::string type = datatype(*bag, path, topic);
-  const std::string source = path + ":" + topic;
-  analysis::ChannelBuilder builder(source, type);
-  rosbag::View view(*bag, rosbag::TopicQuery(topic));
-  try {
-    if (type == "valvetrain_hil/AccelerometerBatch") {
-      for (const rosbag::MessageInstance& m : view) {
-        const auto b = m.instantiate<valvetrain_hil::AccelerometerBatch>();
-        if (!b) continue;
-        if (builder.channel().runs.empty()) builder.set_unit(b->unit);
-        builder.add_batch(stamp(b->header.stamp), b->first_sample_index, b->sample_rate, b->samples);
-      }
-    } else if (type == "sensor_msgs/Imu") {
-      if (axis != "x" && axis != "y" && axis != "z") throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
-      // The nominal period: the median stamp interval (a gap is one over 1.5 times it).
-      std::vector<double> t, v;
-      for (const rosbag::MessageInstance& m : view) {
-        const auto imu = m.instantiate<sensor_msgs::Imu>();
-        if (!imu) continue;
-        t.push_back(stamp(imu->header.stamp));
-        const auto& a = imu->linear_acceleration;
-        v.push_back(axis == "x" ? a.x : axis == "y" ? a.y : a.z);
-      }
-      if (t.size() < 2) throw BagReadError(source + ": fewer than 2 Imu messages");
-      std::vector<double> dt(t.size() - 1);
-      for (std::size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
-      std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-      const double period = dt[dt.size() / 2];
-      if (!(period > 0.0)) throw BagReadError(source + ": Imu stamps do not advance");
-      builder.set_unit("m/s^2");
-      for (std::size_t i = 0; i < t.size(); ++i) builder.add_sample(t[i], v[i], period);
-    } else {
-      throw BagReadError(source + ": type " + type +
-                         "; an accelerometer channel is valvetrain_hil/AccelerometerBatch or sensor_msgs/Imu");
-    }
-  } catch (const std::invalid_argument& e) {
-    throw BagReadError(e.what());
-  }
-  analysis::SampledChannel ch = builder.take();
-  if (ch.samples() == 0) throw BagReadError(ch.source + ": no samples");
-  return ch;
+  return topic_list(*bag);
 }
 
 analysis::AngleReference read_cam_state(const std::string& path, const std::string& topic) {
@@ -148,9 +101,10 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
     throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
   const bool referenced = !reference_topic.empty();
   const char* const wanted = reference.pulse ? "sensor_msgs/TimeReference" : "valvetrain_hil/CamState";
-  if (referenced && datatype(*bag, path, reference_topic) != wanted)
-    throw BagReadError(path + ":" + reference_topic + ": type " + datatype(*bag, path, reference_topic) + "; a " +
-                       (reference.pulse ? "once-per-revolution pulse" : "cam-angle reference") + " is " + wanted);
+  if (referenced)
+    if (const std::string ref_type = datatype(*bag, path, reference_topic); ref_type != wanted)
+      throw BagReadError(path + ":" + reference_topic + ": type " + ref_type + "; a " +
+                         (reference.pulse ? "once-per-revolution pulse" : "cam-angle reference") + " is " + wanted);
   double pulses = 0.0;
   analysis::ChannelAnalysis out(source, type, points_per_cycle, welch_segment);
   analysis::ReadingAngle angle;

@@ -1,7 +1,9 @@
 // Reading the comparison's inputs out of a bag with the rosbag C++ API: an accelerometer
 // channel (our AccelerometerBatch, or sensor_msgs/Imu with one message per sample and a
-// chosen axis) and a cam-angle reference (our CamState). Gaps are found from the batches'
-// first_sample_index (or, for Imu, stamp intervals over 1.5 times the median) and reported.
+// chosen axis) streamed into one side of the comparison with its cam-angle reference (our
+// CamState, or a pulse), and a CamState reference alone (the speed profile for --model). Gaps
+// are found from the batches' first_sample_index (or, for Imu, stamp intervals over 1.5 times
+// the median of the first 200) and reported.
 // Errors say what was wrong and what to do: the bag missing or not a bag, unindexed (reindex a
 // copy), the topic not there (with the topics that are), a type we cannot read, no messages.
 #pragma once
@@ -17,11 +19,6 @@ namespace valvetrain_hil::ros_glue {
 struct BagReadError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-/// @param axis for sensor_msgs/Imu: "x", "y" or "z" (linear_acceleration)
-/// @throws BagReadError
-analysis::SampledChannel read_accelerometer(const std::string& bag, const std::string& topic,
-                                            const std::string& axis = "z");
 
 /// @throws BagReadError
 analysis::AngleReference read_cam_state(const std::string& bag, const std::string& topic);
