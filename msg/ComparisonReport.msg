@@ -22,4 +22,5 @@ float64 sprague_geers_comprehensive
 float64 shift_deg               # cam angle; positive: the simulation lags
 float64 measured_peak_hz        # largest Welch PSD peak of the measured window (20 Hz .. 5 kHz)
 float64 simulated_peak_hz       # the simulated peak matched to it within 3 %; NaN if none
+float64 measured_peak_coherence # coherence of the measured cycles with the simulation at that peak's order [0..1]; NaN if not defined
 string verdict                  # good | fair | poor (README)

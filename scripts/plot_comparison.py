@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Plots of a `valvetrain compare` report (called by the tool; everything is also in
 report.json and the CSV files): per channel, the synchronous averages against cam angle with
-their cycle-to-cycle band, the Welch spectra with the matched peaks marked, and the order
-spectra below order 20.
+their cycle-to-cycle band, the Welch spectra with the matched peaks marked, the order
+spectra below order 20 and the coherence per order.
 
 usage: plot_comparison.py REPORT_DIR"""
 import json
@@ -78,7 +78,7 @@ def main(d):
 
         o = table(d / f"{name}_orders.csv")
         k = (o["order"] >= 1) & (o["order"] <= 20)
-        fig, ax = plt.subplots(figsize=(10, 4))
+        fig, (ax, coh) = plt.subplots(2, 1, figsize=(10, 6.5), gridspec_kw={"height_ratios": [3, 2]})
         ax.bar(o["order"][k] - 0.2, o["measured_amplitude"][k], 0.4, color="k", label="measured")
         ax.bar(o["order"][k] + 0.2, o["simulated_amplitude"][k], 0.4, color="tab:red", label="simulated")
         ax.set_xticks(range(1, 21))
@@ -87,6 +87,21 @@ def main(d):
         ax.set_title(f"{name}: order spectrum of the synchronous averages", fontsize=9)
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3, axis="y")
+        # Coherence up to the orders of the spectrum plot's 5 kHz, the valve-train mode marked.
+        top = 5000.0 / (ch["mean_speed_rpm"] / 60.0)
+        c = (o["order"] >= 1) & (o["order"] <= top)
+        coh.plot(o["order"][c], o["coherence"][c], "k.", ms=3, label="measured cycles with the simulation")
+        coh.plot(o["order"][c], o["simulated_periodicity"][c], "r.", ms=2, alpha=0.5,
+                 label="simulated cycles with their average")
+        coh.axhline(1.0 / max(ch["measured"]["cycles"], 1), color="tab:gray", ls=":", lw=0.8, label="noise (1/cycles)")
+        mode = ch["valve_train_mode"]["measured"]
+        if mode:
+            coh.axvline(mode["order"], color="tab:green", ls="--", lw=0.8, label="valve-train mode")
+        coh.set_ylim(0, 1.05)
+        coh.set_xlabel("cam order")
+        coh.set_ylabel("coherence")
+        coh.legend(fontsize=7, loc="lower left")
+        coh.grid(alpha=0.3)
         fig.tight_layout()
         fig.savefig(d / f"{name}_orders.png", dpi=120)
         plt.close(fig)

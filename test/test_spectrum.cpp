@@ -1,7 +1,9 @@
 // Welch PSD, coherence, order spectrum and peak finding against analytic answers: a sine's
 // power A^2 / 2 and frequency, white noise's flat density 2 sigma^2 / fs, the coherence of a
-// noisy linear system 1 / (1 + noise / signal), the amplitudes of orders in one cycle.
+// noisy linear system 1 / (1 + noise / signal), the amplitudes of orders in one cycle, the
+// order coherence of noisy cycles (|S|^2 + N sigma^2 / n) / (|S|^2 + N sigma^2).
 #include "valvetrain_hil/analysis/spectrum.h"
+#include "valvetrain_hil/analysis/streaming_order_tracking.h"
 
 #include <gtest/gtest.h>
 
@@ -86,6 +88,41 @@ TEST(OrderSpectrum, ReadsTheAmplitudeOfEachOrder) {
   ASSERT_EQ(separated.size(), 2u);
   EXPECT_EQ(separated[0].bin, 3u);
   EXPECT_EQ(separated[1].bin, 63u);
+}
+
+TEST(OrderCoherence, NoisyCyclesHaveTheCoherenceOfTheirSignalToNoise) {
+  // Cycles of N points: order 5 of amplitude 1 (|S_5| = N / 2) identical in every cycle, order 9
+  // only as noise in the simulation's eyes (there, but different every cycle), white noise of
+  // variance sigma^2 (E|noise_k|^2 = N sigma^2) chosen so that signal and noise are equal at
+  // order 5: expected (|S|^2 + N sigma^2 / n) / (|S|^2 + N sigma^2) = 0.5 + 1 / (2 n).
+  const int N = 256, n = 400;
+  const double sigma = std::sqrt(N / 4.0);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
+  SynchronousAccumulator measured(N), simulated(N);
+  for (int c = 0; c < n; ++c) {
+    const double random_phase = phase(rng);
+    for (int k = 0; k < N; ++k) {
+      const double th = 2 * M_PI * k / N;
+      const double periodic = std::cos(5 * th) + 0.5 * std::cos(9 * th + 0.3);
+      measured.push(static_cast<long long>(c) * N + k, std::cos(5 * th) + 2.0 * std::cos(9 * th + random_phase) + noise(rng));
+      simulated.push(static_cast<long long>(c) * N + k, periodic);
+    }
+  }
+  const SynchronousAverage m = measured.result(), s = simulated.result();
+  const Spectrum coh = order_coherence(m, s);
+  ASSERT_EQ(coh.value.size(), static_cast<std::size_t>(N / 2 + 1));
+  EXPECT_EQ(coh.segments, n);
+  EXPECT_NEAR(coh.value[5], 0.5 + 0.5 / n, 0.05);
+  EXPECT_LT(coh.value[9], 10.0 / n);  // random phase every cycle: nothing repeats
+  EXPECT_TRUE(std::isnan(coh.value[7]));  // the simulation has no order 7
+  const Spectrum self = order_coherence(s, s);
+  EXPECT_NEAR(self.value[5], 1.0, 1e-12);
+  EXPECT_NEAR(self.value[9], 1.0, 1e-12);
+  SynchronousAverage no_power = m;
+  no_power.order_power.clear();
+  EXPECT_THROW(order_coherence(no_power, s), std::invalid_argument);
 }
 
 TEST(Spectrum, BadInputIsRefused) {

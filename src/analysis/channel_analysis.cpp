@@ -1,6 +1,7 @@
 #include "valvetrain_hil/analysis/channel_analysis.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace valvetrain_hil::analysis {
@@ -53,7 +54,14 @@ SynchronousAverage ChannelAnalysis::average() const {
 
 Spectrum ChannelAnalysis::psd() const {
   if (!welch_) throw std::invalid_argument(source_ + ": no samples");
-  return welch_->result();
+  try {
+    return welch_->result();
+  } catch (const std::invalid_argument& e) {
+    char why[160];
+    std::snprintf(why, sizeof why, " (%.2f s at %.0f Hz) in any run: the recording is too short or its runs between gaps are",
+                  static_cast<double>(welch_segment_) / rate_, rate_);
+    throw std::invalid_argument(source_ + ": " + e.what() + why);
+  }
 }
 
 void ReadingAngle::add_reading(double t, double wrapped) {

@@ -8,11 +8,6 @@
 namespace valvetrain_hil::analysis {
 
 namespace {
-std::vector<double> angles_for(const AngleReference& ref, const std::vector<double>& times) {
-  if (ref.kind == "pulse") return cam_angle_from_pulses(ref.stamp_s, 0.0, times);
-  return cam_angle_from_readings(ref.stamp_s, ref.angle_rad, times);
-}
-
 /// One side from memory: each run with its angles, then the gaps.
 template <typename AngleOf>
 ChannelAnalysis analyse(const SampledChannel& ch, const ComparisonOptions& o, AngleOf angle_of) {
@@ -113,14 +108,23 @@ ChannelComparison compare_analyses(const ChannelAnalysis& measured, const Channe
   r.psd_peaks = match(find_peaks(r.measured_psd, o.peaks, 20.0, o.max_frequency_hz, o.peak_separation_hz),
                       find_peaks(r.simulated_psd, 3 * o.peaks, 20.0, o.max_frequency_hz, o.peak_separation_hz),
                       o.peak_match_tolerance);
+  r.coherence = order_coherence(r.measured, r.simulated);
+  r.simulated_periodicity = order_coherence(r.simulated, r.simulated);
   r.order_peaks = match(find_peaks(r.measured_orders, 3, 0.5, o.max_order + 0.5),
                         find_peaks(r.simulated_orders, 6, 0.5, o.max_order + 0.5), 0.01);
   return r;
 }
 
+double ChannelComparison::coherence_at_hz(double hz) const {
+  const double order = mean_speed_rpm > 0.0 ? hz / (mean_speed_rpm / 60.0) : -1.0;
+  const long long k = std::llround(order);
+  if (k < 0 || k >= static_cast<long long>(coherence.value.size())) return NAN;
+  return coherence.value[static_cast<std::size_t>(k)];
+}
+
 double mean_speed_of(const AngleReference& ref) {
   const double span = ref.stamp_s.back() - ref.stamp_s.front();
-  const auto a = cam_angle_from_readings(ref.stamp_s, ref.angle_rad, {ref.stamp_s.front(), ref.stamp_s.back()});
+  const auto a = cam_angle_at(ref, {ref.stamp_s.front(), ref.stamp_s.back()});
   return (a[1] - a[0]) / span;
 }
 
@@ -128,10 +132,10 @@ ChannelComparison compare_channels(const SampledChannel& measured, const AngleRe
                                    const SampledChannel& simulated, const AngleReference& simulated_ref,
                                    const ComparisonOptions& o) {
   const ChannelAnalysis sim =
-      analyse(simulated, o, [&](const std::vector<double>& t) { return angles_for(simulated_ref, t); });
+      analyse(simulated, o, [&](const std::vector<double>& t) { return cam_angle_at(simulated_ref, t); });
   if (measured_ref) {
     const ChannelAnalysis meas =
-        analyse(measured, o, [&](const std::vector<double>& t) { return angles_for(*measured_ref, t); });
+        analyse(measured, o, [&](const std::vector<double>& t) { return cam_angle_at(*measured_ref, t); });
     return compare_analyses(meas, sim, "cam angle from " + measured_ref->source + " (" + measured_ref->kind + ")", o);
   }
   // No reference: the simulation's mean speed, the phase by correlation.

@@ -56,14 +56,21 @@ std::vector<double> cam_angle_from_pulses(const std::vector<double>& pulse_stamp
   return interpolate(pulse_stamps, angle, times);
 }
 
-SpeedTable speed_from_readings(const std::vector<double>& stamps, const std::vector<double>& angles, double step_s) {
-  if (!(step_s > 0.0)) throw std::invalid_argument("speed from readings: the step must be > 0");
-  check_increasing(stamps, "cam angle readings");
+std::vector<double> cam_angle_at(const AngleReference& ref, const std::vector<double>& times) {
+  if (ref.kind != "pulse") return cam_angle_from_readings(ref.stamp_s, ref.angle_rad, times);
+  check_increasing(ref.stamp_s, "cam pulses");
+  if (ref.angle_rad.size() != ref.stamp_s.size()) throw std::invalid_argument("cam pulses: stamps and angles differ in count");
+  return interpolate(ref.stamp_s, ref.angle_rad, times);
+}
+
+SpeedTable speed_profile(const AngleReference& ref, double step_s) {
+  if (!(step_s > 0.0)) throw std::invalid_argument("speed profile: the step must be > 0");
+  check_increasing(ref.stamp_s, "cam angle readings");
   SpeedTable out;
   std::vector<double> at;
-  for (double t = stamps.front(); t <= stamps.back() + 1e-12; t += step_s) at.push_back(t);
-  if (at.size() < 2) throw std::invalid_argument("speed from readings: the readings span less than one step");
-  const std::vector<double> a = cam_angle_from_readings(stamps, angles, at);
+  for (double t = ref.stamp_s.front(); t <= ref.stamp_s.back() + 1e-12; t += step_s) at.push_back(t);
+  if (at.size() < 2) throw std::invalid_argument("speed profile: the readings span less than one step");
+  const std::vector<double> a = cam_angle_at(ref, at);
   for (std::size_t i = 0; i + 1 < at.size(); ++i) {
     out.time_s.push_back(0.5 * (at[i] + at[i + 1]));
     out.speed_rad_s.push_back((a[i + 1] - a[i]) / (at[i + 1] - at[i]));

@@ -98,6 +98,26 @@ Spectrum order_spectrum(const std::vector<double>& cycle) {
   return s;
 }
 
+Spectrum order_coherence(const SynchronousAverage& recording, const SynchronousAverage& simulation) {
+  const std::size_t N = recording.mean.size();
+  if (N < 8 || simulation.mean.size() != N)
+    throw std::invalid_argument("order coherence: the two averages are on different angle grids");
+  if (recording.order_power.size() != N / 2 + 1)
+    throw std::invalid_argument("order coherence: the recording's average has no order power");
+  Spectrum s = axis(N, static_cast<double>(N));
+  RealFft fft(N);
+  const std::vector<std::complex<double>> X = fft.forward(recording.mean);
+  const std::vector<std::complex<double>> Y = fft.forward(simulation.mean);
+  double y_max = 0.0;
+  for (std::size_t k = 1; k < Y.size(); ++k) y_max = std::max(y_max, std::abs(Y[k]));
+  for (std::size_t k = 0; k < X.size(); ++k)
+    s.value[k] = std::abs(Y[k]) > 1e-9 * y_max && recording.order_power[k] > 0.0
+                     ? std::min(1.0, std::norm(X[k]) / recording.order_power[k])
+                     : NAN;
+  s.segments = recording.cycles;
+  return s;
+}
+
 std::vector<SpectralPeak> find_peaks(const Spectrum& s, std::size_t count, double from, double to, double min_separation) {
   std::vector<SpectralPeak> peaks;
   const auto& v = s.value;

@@ -37,8 +37,14 @@ void AngleResampler::push(double theta, double x) {
 }
 
 SynchronousAccumulator::SynchronousAccumulator(int N)
-    : N_(N), cycle_(static_cast<std::size_t>(N)), sum_(static_cast<std::size_t>(N), 0.0), sum_sq_(static_cast<std::size_t>(N), 0.0) {
+    : N_(N) {
   if (N <= 0) throw std::invalid_argument("synchronous average: no angle grid");
+  const auto n = static_cast<std::size_t>(N);
+  cycle_.assign(n, 0.0);
+  sum_.assign(n, 0.0);
+  sum_sq_.assign(n, 0.0);
+  order_power_sum_.assign(n / 2 + 1, 0.0);
+  fft_ = std::make_shared<RealFft>(n);
 }
 
 void SynchronousAccumulator::push(long long index, double value) {
@@ -57,6 +63,8 @@ void SynchronousAccumulator::push(long long index, double value) {
     sum_[static_cast<std::size_t>(i)] += v;
     sum_sq_[static_cast<std::size_t>(i)] += v * v;
   }
+  const auto& X = fft_->forward(cycle_);
+  for (std::size_t k = 0; k < X.size(); ++k) order_power_sum_[k] += std::norm(X[k]);
   if (cycles_ == 0) first_cycle_ = c;
   ++cycles_;
   filled_ = -1;
@@ -82,6 +90,8 @@ SynchronousAverage SynchronousAccumulator::result() const {
     mean_sq += m * m;
   }
   out.scatter = mean_sq > 0.0 ? std::sqrt(var_sum / mean_sq) : 0.0;
+  out.order_power.resize(order_power_sum_.size());
+  for (std::size_t k = 0; k < order_power_sum_.size(); ++k) out.order_power[k] = order_power_sum_[k] / cycles_;
   return out;
 }
 

@@ -29,10 +29,12 @@ const char* const kHelp =
     "usage: valvetrain compare --measured BAG (--simulated BAG | --model CONFIG) --report DIR [options]\n"
     "  --measured BAG         the bench recording\n"
     "  --simulated BAG        the simulation (valvetrain simulate --out x.bag, or the node's record.launch)\n"
-    "  --model CONFIG         or simulate now, on the recording's speed profile (needs its cam state)\n"
+    "  --model CONFIG         or simulate now, on the recording's speed profile (needs its reference)\n"
     "  --model-kind NAME      realtime (default: seconds) or reference (the full model: minutes per\n"
     "                         second of recording)\n"
     "  --element NAME         the element the channel measures (default: from the topic, .../in_2 -> In.2)\n"
+    "  --config CONFIG        with --simulated: the engine whose cam lift goes under the averages\n"
+    "                         (default: the simulated bag's own configuration, if it is there unchanged)\n"
     "  --report DIR           where report.json, the CSV curves and the PNG plots go (replaced)\n"
     "  --topic T | M=S        accelerometer topic, the same in both bags, or measured=simulated;\n"
     "                         repeat for several channels (default /valvetrain/valve_acceleration/in_2)\n"
@@ -51,10 +53,13 @@ const char* const kHelp =
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json peaks_json(const std::vector<analysis::PeakMatch>& peaks) {
+/// `coherence_of(frequency)`: the measured cycles' coherence with the simulation there.
+template <typename CoherenceOf>
+json peaks_json(const std::vector<analysis::PeakMatch>& peaks, CoherenceOf coherence_of) {
   json out = json::array();
   for (const auto& p : peaks) {
-    json j = {{"measured", {{"frequency", p.measured.frequency}, {"value", p.measured.value}}}};
+    json j = {{"measured", {{"frequency", p.measured.frequency}, {"value", p.measured.value}}},
+              {"coherence", coherence_of(p.measured.frequency)}};
     if (p.simulated)
       j["simulated"] = {{"frequency", p.simulated->frequency}, {"value", p.simulated->value}};
     else
@@ -109,7 +114,7 @@ int run_compare(const std::vector<std::string>& argv) {
   }
   const Arguments args(argv, {"--measured", "--simulated", "--report", "--topic", "--reference", "--simulated-reference",
                               "--axis", "--points-per-cycle", "--model", "--model-kind", "--element",
-                              "--reference-type", "--pulse-angle-deg"},
+                              "--reference-type", "--pulse-angle-deg", "--config"},
                        {"--no-plots", "--quiet"});
   for (const char* required : {"--measured", "--report"})
     if (!args.has(required)) throw UsageError(std::string(required) + " is required\n" + kHelp);
@@ -170,6 +175,30 @@ int run_compare(const std::vector<std::string>& argv) {
     j["simulated_bag"] = loaded ? nlohmann::json(nullptr) : nlohmann::json(simulated_bag);
     if (loaded) j["model"] = {{"config", loaded->source}, {"config_sha256", loaded->content_sha256}};
     j["points_per_cycle"] = o.points_per_cycle;
+    // The engine for the cam lift under the averages (the seed's Figure 8): the model's, or the
+    // simulated bag's configuration when it is still what produced the bag.
+    std::optional<config::LoadedEngine> lift_engine;
+    std::string lift_note;
+    if (loaded) {
+      lift_engine = loaded;
+    } else if (args.has("--config")) {
+      lift_engine = load_engine_reporting(*args.value("--config"));
+      if (!lift_engine) return fail("--config: the engine for the cam lift does not load (above)");
+    } else if (const auto prov = ros_glue::read_provenance(simulated_bag); !prov || prov->config_file.empty()) {
+      lift_note = "the simulated bag names no configuration: give --config for the cam lift";
+    } else {
+      try {
+        auto e = config::load_engine_file(prov->config_file);
+        if (e.content_sha256 == prov->config_sha256)
+          lift_engine = std::move(e);
+        else
+          lift_note = prov->config_file + " has changed since the simulation: give --config for the cam lift";
+      } catch (const std::exception&) {
+        lift_note = prov->config_file + " (the simulated bag's configuration) cannot be loaded here: give --config";
+      }
+    }
+    j["cam_lift"] = lift_engine ? json{{"config", lift_engine->source}, {"config_sha256", lift_engine->content_sha256}}
+                                : json{{"config", nullptr}, {"why_not", lift_note}};
     j["welch"] = {{"window", "hann"}, {"overlap", 0.5}, {"segment", o.welch_segment}};
     j["channels"] = json::array();
     for (const auto& [mt, st] : topics) {
@@ -178,22 +207,26 @@ int run_compare(const std::vector<std::string>& argv) {
       // else the simulation first (its mean speed turns the measured stamps into angles).
       const int N = o.points_per_cycle;
       std::optional<analysis::ChannelAnalysis> measured, simulated;
-      std::string element;  // with --model: the element, for its cam lift under the averages
+      std::string element;  // with --model: the element simulated
+      const auto element_of = [&](const config::LoadedEngine& e, const std::string& topic) {
+        std::string name = args.value("--element").value_or("");
+        if (name.empty())
+          for (const auto& cam : e.engine.cams)
+            if (model::to_graph_name(cam.name) == channel_name(topic)) name = cam.name;
+        return name;
+      };
       const auto simulate_side = [&] {
         if (!loaded) {
           simulated = ros_glue::analyse_accelerometer(simulated_bag, st, "z", {sim_ref_topic, false, 0.0}, 0.0, N,
                                                       o.welch_segment);
           return;
         }
-        if (meas_ref_topic.empty() || meas_ref.pulse)
-          throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC, a CamState)");
-        element = args.value("--element").value_or("");
-        if (element.empty())
-          for (const auto& cam : loaded->engine.cams)
-            if (model::to_graph_name(cam.name) == channel_name(st)) element = cam.name;
+        if (meas_ref_topic.empty())
+          throw std::invalid_argument("--model needs the recording's cam reference (--reference TOPIC)");
+        element = element_of(*loaded, st);
         if (element.empty())
           throw std::invalid_argument("topic " + st + " names no element of " + loaded->source + ": give --element");
-        const auto ref = ros_glue::read_cam_state(measured_bag, meas_ref_topic);
+        const auto ref = ros_glue::read_reference(measured_bag, meas_ref);
         simulated = simulate_on_recording(*loaded, element, kind, ref, measured->first_time_s(), measured->last_time_s(), N,
                                           o.welch_segment, !args.flag("--quiet"));
       };
@@ -201,7 +234,7 @@ int run_compare(const std::vector<std::string>& argv) {
         measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, meas_ref, 0.0, N, o.welch_segment);
         simulate_side();
       } else {
-        if (loaded) throw std::invalid_argument("--model needs the recording's cam state (--reference TOPIC)");
+        if (loaded) throw std::invalid_argument("--model needs the recording's cam reference (--reference TOPIC)");
         simulate_side();
         measured = ros_glue::analyse_accelerometer(measured_bag, mt, axis, {}, simulated->mean_speed_rpm() * M_PI / 30.0, N,
                                                    o.welch_segment);
@@ -216,6 +249,11 @@ int run_compare(const std::vector<std::string>& argv) {
           o, meas_ref.tdc);
       const std::string name = channel_name(mt);
       const auto& m = c.metrics;
+      const auto order_coherence = [&](double order) {
+        const long long k = std::llround(order);
+        return k >= 0 && k < static_cast<long long>(c.coherence.value.size()) ? c.coherence.value[static_cast<std::size_t>(k)]
+                                                                               : NAN;
+      };
       json ch = {{"name", name},
                  {"measured", {{"source", c.measured_source}, {"type", measured->type()}, {"sample_rate_hz", measured->sample_rate_hz()},
                                {"samples", measured->samples()}, {"cycles", c.measured.cycles}, {"scatter", c.measured.scatter},
@@ -231,7 +269,7 @@ int run_compare(const std::vector<std::string>& argv) {
                               {"sprague_geers_magnitude", m.sg_magnitude}, {"sprague_geers_phase", m.sg_phase},
                               {"sprague_geers_comprehensive", m.sg_comprehensive}, {"shift_deg", m.shift_rad * 180 / M_PI},
                               {"pearson_r_at_shift", m.pearson_r_shifted}}},
-                 {"psd_peaks_hz", peaks_json(c.psd_peaks)},
+                 {"psd_peaks_hz", peaks_json(c.psd_peaks, [&](double hz) { return c.coherence_at_hz(hz); })},
                  {"valve_train_mode",
                   {{"method", "damped sinusoid fitted to the free ringing of the synchronous average"},
                    {"measured", mode_json(c.measured_mode, c.measured_mode_hz)},
@@ -239,14 +277,24 @@ int run_compare(const std::vector<std::string>& argv) {
                    {"simulated_minus_measured_percent",
                     c.measured_mode.found && c.simulated_mode.found ? json(100.0 * (c.simulated_mode_hz / c.measured_mode_hz - 1.0))
                                                                     : json(nullptr)}}},
-                 {"order_peaks", peaks_json(c.order_peaks)},
+                 {"order_peaks", peaks_json(c.order_peaks, order_coherence)},
+                 {"coherence",
+                  {{"method", "magnitude-squared coherence of the measured cycles with the simulated synchronous "
+                              "average, per cam order, over the measured cycles paired in cam angle: "
+                              "|mean X_i|^2 / mean |X_i|^2 (1: the order repeats every cycle, ~1/cycles: noise)"},
+                   {"cycles", c.measured.cycles},
+                   {"order", c.coherence.frequency},
+                   {"measured", c.coherence.value},
+                   {"simulated_periodicity", c.simulated_periodicity.value},
+                   {"at_valve_train_mode",
+                    c.measured_mode.found ? json(c.coherence_at_hz(c.measured_mode_hz)) : json(nullptr)}}},
                  {"verdict", std::string(analysis::verdict(m))}};
       j["channels"].push_back(ch);
       std::vector<double> angle(static_cast<std::size_t>(N));
       for (int k = 0; k < N; ++k) angle[static_cast<std::size_t>(k)] = 360.0 * k / N;
       std::vector<double> lift_mm;  // the element's kinematic cam lift at the same angles (Figure 8's lower panel)
-      if (loaded && !element.empty()) {
-        const model::KinematicEngine kinematic(loaded->engine, {element});
+      if (const std::string lifted = lift_engine ? element_of(*lift_engine, st) : ""; !lifted.empty()) {
+        const model::KinematicEngine kinematic(lift_engine->engine, {lifted});
         model::Sample s;
         for (int k = 0; k < N; ++k) {
           kinematic.sample(0.0, 2 * M_PI * k / N, 2 * M_PI, s);
@@ -257,8 +305,9 @@ int run_compare(const std::vector<std::string>& argv) {
                 {angle, c.measured.mean, c.measured.std_dev, c.simulated.mean, c.simulated.std_dev, lift_mm});
       write_csv(partial / (name + "_psd.csv"), "measured_frequency_hz,measured_psd,simulated_frequency_hz,simulated_psd",
                 {c.measured_psd.frequency, c.measured_psd.value, c.simulated_psd.frequency, c.simulated_psd.value});
-      write_csv(partial / (name + "_orders.csv"), "order,measured_amplitude,simulated_amplitude",
-                {c.measured_orders.frequency, c.measured_orders.value, c.simulated_orders.value});
+      write_csv(partial / (name + "_orders.csv"), "order,measured_amplitude,simulated_amplitude,coherence,simulated_periodicity",
+                {c.measured_orders.frequency, c.measured_orders.value, c.simulated_orders.value, c.coherence.value,
+                 c.simulated_periodicity.value});
       std::printf("%s: %s (r %.3f, NRMSE %.3f, p2p %.2f, Sprague-Geers M %+.3f P %.3f C %.3f, shift %+.2f deg) over %d "
                   "measured / %d simulated cycles at %.0f r/min%s%s%s\n",
                   name.c_str(), analysis::verdict(m), m.pearson_r, m.nrmse, m.peak_to_peak_ratio, m.sg_magnitude, m.sg_phase,

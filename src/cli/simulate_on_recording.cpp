@@ -13,9 +13,9 @@ analysis::ChannelAnalysis simulate_on_recording(const config::LoadedEngine& load
                                                 runtime::ModelKind kind, const analysis::AngleReference& ref, double t_first,
                                                 double t_last, int points_per_cycle, std::size_t welch_segment,
                                                 bool progress) {
-  if (ref.kind != "cam_state") throw std::invalid_argument("--model needs the recording's cam state (--reference)");
-  // The speed every 10 ms from the recording's angle, relative to its first sample.
-  const analysis::SpeedTable table = analysis::speed_from_readings(ref.stamp_s, ref.angle_rad, 0.01);
+  // The speed every 10 ms from the recording's angle (between pulses: their mean speed),
+  // relative to its first sample.
+  const analysis::SpeedTable table = analysis::speed_profile(ref, 0.01);
   std::vector<double> t, w;
   for (std::size_t i = 0; i < table.time_s.size(); ++i) {
     t.push_back(table.time_s[i] - t_first);
@@ -25,7 +25,7 @@ analysis::ChannelAnalysis simulate_on_recording(const config::LoadedEngine& load
     t.insert(t.begin(), 0.0);
     w.insert(w.begin(), w.front());
   }
-  const double start_angle = std::fmod(analysis::cam_angle_from_readings(ref.stamp_s, ref.angle_rad, {t_first})[0], 2 * M_PI);
+  const double start_angle = std::fmod(analysis::cam_angle_at(ref, {t_first})[0], 2 * M_PI);
   auto sim = runtime::make_simulation(kind, loaded.engine, {element},
                                       model::SpeedProfile(t, w, start_angle < 0 ? start_angle + 2 * M_PI : start_angle),
                                       solver::Settings());

@@ -148,6 +148,7 @@ class ComparisonNode {
       r.sprague_geers_comprehensive = m.sg_comprehensive;
       r.shift_deg = m.shift_rad * 180.0 / M_PI;
       r.measured_peak_hz = c.psd_peaks.empty() ? NAN : c.psd_peaks.front().measured.frequency;
+      r.measured_peak_coherence = c.psd_peaks.empty() ? NAN : c.coherence_at_hz(c.psd_peaks.front().measured.frequency);
       r.simulated_peak_hz = c.psd_peaks.empty() || !c.psd_peaks.front().simulated ? NAN
                                                                                   : c.psd_peaks.front().simulated->frequency;
       r.verdict = valvetrain_hil::analysis::verdict(m);

@@ -7,6 +7,7 @@
 #include <sensor_msgs/TimeReference.h>
 #include <valvetrain_hil/AccelerometerBatch.h>
 #include <valvetrain_hil/CamState.h>
+#include <valvetrain_hil/SimulationMetadata.h>
 
 #include <algorithm>
 #include <deque>
@@ -61,6 +62,36 @@ std::string datatype(rosbag::Bag& bag, const std::string& path, const std::strin
 }
 
 double stamp(const ros::Time& t) { return t.toSec(); }
+
+/// The reference topic is there, has messages, and is of the type its kind says.
+void check_reference_type(rosbag::Bag& bag, const std::string& path, const ReferenceTopic& reference) {
+  const std::string type = datatype(bag, path, reference.topic);
+  const char* const wanted = reference.pulse ? "sensor_msgs/TimeReference" : "valvetrain_hil/CamState";
+  if (type != wanted)
+    throw BagReadError(path + ":" + reference.topic + ": type " + type + "; a " +
+                       (reference.pulse ? "once-per-revolution pulse" : "cam-angle reference") + " is " + wanted);
+}
+
+/// The cam's unwrapped angle at the pulse counted `n` from the first.
+double pulse_angle(const ReferenceTopic& r, std::size_t n) {
+  return r.pulse_angle_rad + (r.tdc ? M_PI : 2 * M_PI) * static_cast<double>(n);
+}
+
+/// The sampling period from stamp intervals: the mean of those within half a median of the
+/// median (a gap is not a period; jittered stamps average out, where their median would not).
+double nominal_period(const std::vector<double>& intervals) {
+  std::vector<double> sorted = intervals;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  double sum = 0.0;
+  int n = 0;
+  for (double d : intervals)
+    if (std::abs(d - median) <= 0.5 * median) {
+      sum += d;
+      ++n;
+    }
+  return n > 0 ? sum / n : median;
+}
 }  // namespace
 
 std::vector<std::string> bag_topics(const std::string& path) {
@@ -68,22 +99,37 @@ std::vector<std::string> bag_topics(const std::string& path) {
   return topic_list(*bag);
 }
 
-analysis::AngleReference read_cam_state(const std::string& path, const std::string& topic) {
+std::optional<BagProvenance> read_provenance(const std::string& path) {
   auto bag = open_bag(path);
-  const std::string type = datatype(*bag, path, topic);
-  if (type != "valvetrain_hil/CamState")
-    throw BagReadError(path + ":" + topic + ": type " + type + "; a cam-angle reference is valvetrain_hil/CamState");
+  rosbag::View view(*bag);
+  for (const auto* c : view.getConnections()) {
+    if (c->datatype != "valvetrain_hil/SimulationMetadata") continue;
+    for (const rosbag::MessageInstance& m : rosbag::View(*bag, rosbag::TopicQuery(c->topic)))
+      if (const auto md = m.instantiate<valvetrain_hil::SimulationMetadata>())
+        return BagProvenance{md->config_file, md->config_sha256, md->model};
+  }
+  return std::nullopt;
+}
+
+analysis::AngleReference read_reference(const std::string& path, const ReferenceTopic& reference) {
+  auto bag = open_bag(path);
+  const std::string& topic = reference.topic;
+  check_reference_type(*bag, path, reference);
   analysis::AngleReference ref;
   ref.source = path + ":" + topic;
-  ref.kind = "cam_state";
+  ref.kind = reference.pulse ? "pulse" : "cam_state";
   rosbag::View view(*bag, rosbag::TopicQuery(topic));
   for (const rosbag::MessageInstance& m : view) {
-    const auto s = m.instantiate<valvetrain_hil::CamState>();
-    if (!s) continue;
-    ref.stamp_s.push_back(stamp(s->header.stamp));
-    ref.angle_rad.push_back(s->angle);
+    if (const auto s = m.instantiate<valvetrain_hil::CamState>()) {
+      ref.stamp_s.push_back(stamp(s->header.stamp));
+      ref.angle_rad.push_back(s->angle);
+    } else if (const auto p = m.instantiate<sensor_msgs::TimeReference>()) {
+      ref.angle_rad.push_back(pulse_angle(reference, ref.stamp_s.size()));
+      ref.stamp_s.push_back(stamp(p->header.stamp));
+    }
   }
-  if (ref.stamp_s.size() < 2) throw BagReadError(ref.source + ": fewer than 2 cam states");
+  if (ref.stamp_s.size() < 2)
+    throw BagReadError(ref.source + (reference.pulse ? ": fewer than 2 pulses" : ": fewer than 2 cam states"));
   return ref;
 }
 
@@ -100,12 +146,8 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
   if (type == "sensor_msgs/Imu" && axis != "x" && axis != "y" && axis != "z")
     throw BagReadError("Imu axis '" + axis + "': expected x, y or z");
   const bool referenced = !reference_topic.empty();
-  const char* const wanted = reference.pulse ? "sensor_msgs/TimeReference" : "valvetrain_hil/CamState";
-  if (referenced)
-    if (const std::string ref_type = datatype(*bag, path, reference_topic); ref_type != wanted)
-      throw BagReadError(path + ":" + reference_topic + ": type " + ref_type + "; a " +
-                         (reference.pulse ? "once-per-revolution pulse" : "cam-angle reference") + " is " + wanted);
-  double pulses = 0.0;
+  if (referenced) check_reference_type(*bag, path, reference);
+  std::size_t pulses = 0;
   analysis::ChannelAnalysis out(source, type, points_per_cycle, welch_segment);
   analysis::ReadingAngle angle;
   // Samples wait here until the reference has a reading at or after them; a NaN value marks
@@ -129,7 +171,7 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
   if (referenced) topics.push_back(reference_topic);
   rosbag::View view(*bag, rosbag::TopicQuery(topics));
   long long next = -1;
-  // Imu: the nominal period is the median of the first 200 intervals; samples wait for it.
+  // Imu: the nominal period from the first 200 intervals (nominal_period); samples wait for it.
   std::vector<double> first_intervals;
   double period = 0.0, last_t = NAN;
   std::vector<std::pair<double, double>> early;
@@ -166,9 +208,7 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
             if (!early.empty()) first_intervals.push_back(t - early.back().first);
             early.emplace_back(t, x);
             if (first_intervals.size() < 200) continue;
-            std::vector<double> sorted = first_intervals;
-            std::nth_element(sorted.begin(), sorted.begin() + 100, sorted.end());
-            period = sorted[100];
+            period = nominal_period(first_intervals);
             if (!(period > 0.0)) throw BagReadError(source + ": Imu stamps do not advance");
             out.set_sample_rate(1.0 / period);
             for (const auto& [te, xe] : early) add_imu(te, xe);
@@ -180,15 +220,13 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
       } else if (const auto s = m.instantiate<valvetrain_hil::CamState>()) {
         angle.add_reading(stamp(s->header.stamp), s->angle);
       } else if (const auto p = m.instantiate<sensor_msgs::TimeReference>()) {
-        angle.add_unwrapped(stamp(p->header.stamp), reference.pulse_angle_rad + (reference.tdc ? M_PI : 2 * M_PI) * pulses++);
+        angle.add_unwrapped(stamp(p->header.stamp), pulse_angle(reference, pulses++));
       }
       drain(false);
     }
-    if (period == 0.0 && !early.empty()) {  // a short Imu recording: the median of what there is
+    if (period == 0.0 && !early.empty()) {  // a short Imu recording: from what there is
       if (first_intervals.empty()) throw BagReadError(source + ": fewer than 2 Imu messages");
-      std::vector<double> sorted = first_intervals;
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-      period = sorted[sorted.size() / 2];
+      period = nominal_period(first_intervals);
       out.set_sample_rate(1.0 / period);
       for (const auto& [te, xe] : early) add_imu(te, xe);
     }

@@ -26,12 +26,16 @@ def cycle_shape(theta):
 
 def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, delay_rad=0.0, noise=0.0,
           kind="imu", drop=(), with_cam_state=True, with_pulses=False, pulse_every=2 * np.pi, pulse_first=0.0,
-          stamp0=1000.0, seed=1):
+          stamp0=1000.0, seed=1, stamp_jitter=0.0, accel_bag_delay=0.0, reference_bag_delay=0.0):
     """theta(t) = omega (t + drift t^2 / 2); the channel is gain * cycle_shape(theta - delay) +
-    noise; `drop`: sample index ranges [a, b) left out (gaps)."""
+    noise; `drop`: sample index ranges [a, b) left out (gaps). `stamp_jitter`: Imu samples taken
+    (and stamped) up to this fraction of a period off the uniform grid, uniformly distributed;
+    `*_bag_delay`: the bag's receive time [s] behind the header stamps (transport latency)."""
     store = typestore()
     omega = rpm * np.pi / 30
     t = np.arange(int(duration * rate)) / rate
+    if stamp_jitter:
+        t = t + stamp_jitter / rate * np.random.default_rng(seed + 1).uniform(-1, 1, t.size)
     theta = omega * (t + 0.5 * drift * t * t)
     x = gain * cycle_shape(theta - delay_rad) + noise * np.random.default_rng(seed).standard_normal(t.size)
     keep = np.ones(t.size, bool)
@@ -52,7 +56,7 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                 th = omega * (tc + 0.5 * drift * tc * tc)
                 m = CamState(header=Header(seq=0, stamp=stamp(stamp0 + tc), frame_id=""), model_time=tc,
                              angle=th % (2 * np.pi), speed=omega * (1 + drift * tc), drive_torque=0.0)
-                w.write(c, int((stamp0 + tc) * 1e9), store.serialize_ros1(m, "valvetrain_hil/msg/CamState"))
+                w.write(c, int((stamp0 + tc + reference_bag_delay) * 1e9), store.serialize_ros1(m, "valvetrain_hil/msg/CamState"))
         if with_pulses:  # sensor_msgs/TimeReference each time the cam passes pulse_first + k pulse_every
             TimeReference = store.types["sensor_msgs/msg/TimeReference"]
             c = w.add_connection("/bench/cam_pulse", "sensor_msgs/msg/TimeReference", typestore=store)
@@ -64,7 +68,8 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                     break
                 m = TimeReference(header=Header(seq=k, stamp=stamp(stamp0 + tp), frame_id=""),
                                   time_ref=stamp(stamp0 + tp), source="cam")
-                w.write(c, int((stamp0 + tp) * 1e9), store.serialize_ros1(m, "sensor_msgs/msg/TimeReference"))
+                w.write(c, int((stamp0 + tp + reference_bag_delay) * 1e9),
+                        store.serialize_ros1(m, "sensor_msgs/msg/TimeReference"))
                 k += 1
         if kind == "imu":
             Imu = store.types["sensor_msgs/msg/Imu"]
@@ -77,7 +82,7 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                         orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0), orientation_covariance=zero9,
                         angular_velocity=Vec(x=0.0, y=0.0, z=0.0), angular_velocity_covariance=zero9,
                         linear_acceleration=Vec(x=0.0, y=0.0, z=float(x[i])), linear_acceleration_covariance=zero9)
-                w.write(c, int((stamp0 + t[i]) * 1e9), store.serialize_ros1(m, "sensor_msgs/msg/Imu"))
+                w.write(c, int((stamp0 + t[i] + accel_bag_delay) * 1e9), store.serialize_ros1(m, "sensor_msgs/msg/Imu"))
         else:
             Batch = store.types["valvetrain_hil/msg/AccelerometerBatch"]
             c = w.add_connection("/valvetrain/valve_acceleration/in_2", "valvetrain_hil/msg/AccelerometerBatch",
@@ -90,5 +95,6 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                           first_sample_index=first, sample_rate=rate, channel="in_2", unit="m/s^2",
                           measurement_point="valve, along the valve axis",
                           samples=x[first:first + per].astype(np.float32))
-                w.write(c, int((stamp0 + t[first]) * 1e9), store.serialize_ros1(m, "valvetrain_hil/msg/AccelerometerBatch"))
+                w.write(c, int((stamp0 + t[first] + accel_bag_delay) * 1e9),
+                        store.serialize_ros1(m, "valvetrain_hil/msg/AccelerometerBatch"))
     return path

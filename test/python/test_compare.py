@@ -4,6 +4,7 @@ recovered, with the 735 Hz peak and the 3rd and 7th orders; a drifting speed is 
 is found and the result labelled partial; without a cam reference the phase is found by
 correlation and the report says so; bad input is a clear error and leaves no report."""
 import json
+import pathlib
 import math
 
 import pytest
@@ -31,6 +32,14 @@ def bags(tmp_path_factory):
                                     pulse_every=math.pi, pulse_first=math.pi),
         "pulse": synthetic_bags.write(d / "pulse.bag", kind="imu", drift=0.05, duration=1.5, with_cam_state=False,
                                       with_pulses=True),
+        # Stamps off the uniform grid by up to 20 % of a period (the values taken at those times).
+        "jitter": synthetic_bags.write(d / "jitter.bag", kind="imu", duration=1.5, stamp_jitter=0.2),
+        # The bag's receive time behind the header stamps: the accelerometer by 250 ms (its
+        # messages come after the cam states they belong with), or the cam state by 250 ms.
+        "late_accel": synthetic_bags.write(d / "late_accel.bag", kind="imu", duration=1.5, accel_bag_delay=0.25),
+        "late_reference": synthetic_bags.write(d / "late_reference.bag", kind="imu", duration=1.5,
+                                               reference_bag_delay=0.25),
+        "plain": synthetic_bags.write(d / "plain.bag", kind="imu", duration=1.5),
         "dir": d,
     }
 
@@ -71,6 +80,47 @@ def test_known_gain_delay_and_noise_are_recovered(bags):
     orders = {round(o["measured"]["frequency"]): o["measured"]["value"] for o in ch["order_peaks"]}
     assert orders[3] == pytest.approx(1.25 * 50, rel=0.02) and orders[7] == pytest.approx(1.25 * 30, rel=0.02)
     assert "in_2" not in p.stdout.split(":")[0]  # the channel is named by the measured topic: accel
+
+
+def test_the_coherence_with_the_simulation_is_high_at_its_orders_and_low_in_noise(bags):
+    ch, _ = compare(bags, "known")
+    coh = ch["coherence"]
+    assert coh["cycles"] == ch["measured"]["cycles"] and coh["order"][63] == 63
+    measured = [math.nan if v is None else v for v in coh["measured"]]
+    # Order k of amplitude a over N = 1024 points: |S|^2 = (a N / 2)^2; the noise (sigma 20) about
+    # N sigma^2 per order: 1 - coherence = (1 - 1/n) N sigma^2 / (|S|^2 + N sigma^2), within 50 %
+    # (the resampling's interpolation and the noise's band below order 428 move it by less). At
+    # order 63 (13.6 samples per period) the cubic interpolation's own error, different in each
+    # cycle because the samples fall elsewhere on the angle grid, adds up to as much again.
+    n, N = coh["cycles"], 1024
+    for k, a, upper in ((3, 1.25 * 50, 1.5), (7, 1.25 * 30, 1.5), (63, 1.25 * 100, 2.0)):
+        expected = (1 - 1 / n) * N * 20**2 / ((a * N / 2) ** 2 + N * 20**2)
+        assert 0.5 * expected < 1 - measured[k] < upper * expected, k
+    # Between them only the measured noise: about 1 / cycles, never near 1.
+    noise = sorted(v for v in measured[20:50] if not math.isnan(v))
+    assert noise and noise[len(noise) // 2] < 3.0 / coh["cycles"] and noise[-1] < 0.6
+    assert ch["psd_peaks_hz"][0]["coherence"] == pytest.approx(1.0, abs=1e-3)
+    assert coh["at_valve_train_mode"] == pytest.approx(1.0, abs=1e-3)
+    assert all(v == pytest.approx(1.0, abs=1e-6) for v in (coh["simulated_periodicity"][k] for k in (3, 7, 63)))
+
+
+def test_non_uniform_stamps_are_resampled_at_their_own_times(bags):
+    ch, _ = compare(bags, "jitter")
+    base, _ = compare(bags, "plain")
+    m = ch["metrics"]
+    assert ch["measured"]["gaps"] == [] and not ch["partial"]
+    assert m["pearson_r"] > 0.9999 and abs(m["sprague_geers_magnitude"]) < 2e-3 and abs(m["shift_deg"]) < 0.05
+    assert ch["measured"]["sample_rate_hz"] == pytest.approx(10000, rel=0.01)
+    assert ch["measured"]["cycles"] == base["measured"]["cycles"]
+
+
+@pytest.mark.parametrize("late", ["late_accel", "late_reference"])
+def test_bag_time_behind_the_header_stamps_changes_nothing(bags, late):
+    ch, _ = compare(bags, late)
+    base, _ = compare(bags, "plain")
+    assert ch["measured"]["cycles"] == base["measured"]["cycles"] and ch["measured"]["gaps"] == []
+    for key, value in base["metrics"].items():
+        assert ch["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
 
 
 def test_a_drifting_speed_is_tracked(bags):
@@ -137,7 +187,74 @@ def test_the_model_run_on_the_recordings_speed_matches_a_recording_of_itself(bag
     assert "simulating In.2" in p.stderr  # progress
     p = run_valvetrain("compare", "--measured", bags["noref"], "--model", CONFIG, "--topic",
                        f"/bench/accel={SIM_TOPIC}", "--report", report, "--no-plots")
-    assert p.returncode == 2 and "needs the recording's cam state" in p.stderr
+    assert p.returncode == 2 and "needs the recording's cam reference" in p.stderr
+
+    # The same recording with its cam state replaced by a pulse (once per revolution at 0, or
+    # TDC pulses at 180 and 360 deg, given as starting at 0: the wrong half turn, which
+    # correlation must undo): the speed between pulses, the same answer.
+    rosbag = pytest.importorskip("rosbag")
+    import numpy as np
+    from sensor_msgs.msg import TimeReference
+    with rosbag.Bag(str(rec)) as b:
+        states = [(m.header.stamp.to_sec(), m.angle) for _, m, _ in b.read_messages(topics=["/valvetrain/cam_state"])]
+        accel = list(b.read_messages(topics=[SIM_TOPIC]))
+    t, a = np.array(states).T
+    unwrapped = np.unwrap(a)
+    for kind, step, first, given_deg in (("pulse", 2 * math.pi, 2 * math.pi, 0), ("tdc", math.pi, math.pi, 0)):
+        targets = np.arange(first, unwrapped[-1], step)
+        pulse_times = np.interp(targets, unwrapped, t)
+        bag = tmp_path / f"{kind}.bag"
+        with rosbag.Bag(str(bag), "w") as out:
+            for topic, m, stamp in accel:
+                out.write(topic, m, stamp)
+            for i, tp in enumerate(pulse_times):
+                m = TimeReference()
+                m.header.seq, m.header.stamp = i, rospy_time(tp)
+                m.time_ref, m.source = m.header.stamp, "cam"
+                out.write("/bench/pulse", m, m.header.stamp)
+        p = run_valvetrain("compare", "--measured", bag, "--model", CONFIG, "--reference", "/bench/pulse",
+                           "--reference-type", kind, "--pulse-angle-deg", given_deg, "--report", report,
+                           "--no-plots", "--quiet")
+        assert p.returncode == 0, p.stderr
+        ch = json.loads((report / "report.json").read_text())["channels"][0]
+        assert ch["metrics"]["pearson_r"] >= 0.98 and abs(ch["metrics"]["sprague_geers_magnitude"]) <= 0.02, (kind, ch)
+        assert ch["mean_speed_rpm"] == pytest.approx(700, rel=2e-3)
+        if kind == "tdc":
+            assert "resolved by correlation" in ch["alignment"] and ": moved)" in ch["alignment"], ch["alignment"]
+
+
+def test_the_cam_lift_comes_from_the_simulated_bags_configuration_while_it_is_unchanged(bags, tmp_path):
+    from conftest import CONFIG
+    import numpy as np
+    config = tmp_path / "engine.yaml"
+    config.write_text(pathlib.Path(CONFIG).read_text())
+    rec = tmp_path / "rec.bag"
+    run_valvetrain("simulate", config, "--model", "kinematic", "--active", "In.2", "--cam-rpm", 700, "--duration", 0.6,
+                   "--out", rec, "--quiet", check=True)
+    report = tmp_path / "r"
+
+    def lift_of(*extra):
+        p = run_valvetrain("compare", "--measured", rec, "--simulated", rec, "--report", report, "--no-plots", *extra)
+        assert p.returncode == 0, p.stderr
+        lift = np.genfromtxt(report / "in_2_average.csv", delimiter=",", names=True)["cam_lift_mm"]
+        return json.loads((report / "report.json").read_text())["cam_lift"], lift
+
+    about, lift = lift_of()
+    assert about["config"] == str(config) and 6.0 < np.nanmax(lift) < 6.6
+    config.write_text(config.read_text() + "\n# edited after the run\n")
+    about, lift = lift_of()
+    assert about["config"] is None and "has changed" in about["why_not"] and np.isnan(lift).all()
+    about, lift = lift_of("--config", CONFIG)
+    assert about["config"] == str(CONFIG) and 6.0 < np.nanmax(lift) < 6.6
+    p = run_valvetrain("compare", "--measured", bags["known"], "--simulated", bags["sim"], "--topic",
+                       f"/bench/accel={SIM_TOPIC}", "--report", report, "--no-plots")
+    assert p.returncode == 0, p.stderr
+    assert "names no configuration" in json.loads((report / "report.json").read_text())["cam_lift"]["why_not"]
+
+
+def rospy_time(seconds):
+    import rospy
+    return rospy.Time.from_sec(seconds)
 
 
 def test_the_shipped_demo_bag_is_labelled_synthetic_and_compares(tmp_path):

@@ -3,7 +3,7 @@
 // given the simulation's mean speed and aligned by cross-correlation over one cam cycle, which
 // the result says), averaged over whole cycles, compared by the metrics of
 // comparison_metrics.h; their Welch spectra and order spectra with the main peaks and which
-// match. No ROS here: the channels come from sampled_channel.h.
+// match; per order, the coherence of the measured cycles with the simulation. No ROS here: the channels come from sampled_channel.h.
 #pragma once
 
 #include "valvetrain_hil/analysis/channel_analysis.h"
@@ -47,6 +47,11 @@ struct ChannelComparison {
   CurveMetrics metrics;
   Spectrum measured_psd, simulated_psd, measured_orders, simulated_orders;
   std::vector<PeakMatch> psd_peaks, order_peaks;
+  /// Per order: the measured cycles' coherence with the simulated average (order_coherence),
+  /// and the same of the simulation's cycles with their own average (how periodic it is).
+  Spectrum coherence, simulated_periodicity;
+  /// The coherence at the order nearest `hz` at the measured mean speed (NaN beyond the grid).
+  double coherence_at_hz(double hz) const;
   std::vector<Gap> measured_gaps, simulated_gaps;
 };
 

@@ -5,6 +5,8 @@
 // averages of a measurement and of a simulation line up by angle.
 #pragma once
 
+#include "valvetrain_hil/analysis/sampled_channel.h"
+
 #include <cstddef>
 #include <vector>
 
@@ -23,12 +25,17 @@ std::vector<double> cam_angle_from_readings(const std::vector<double>& stamps, c
 std::vector<double> cam_angle_from_pulses(const std::vector<double>& pulse_stamps, double pulse_angle_rad,
                                           const std::vector<double>& times);
 
-/// The cam speed [rad/s] every `step_s` from angle readings: the unwrapped angle's change over
+/// Unwrapped cam angle at `times` from a reference of either kind (cam_angle_from_readings,
+/// or linear between pulses).
+/// @throws std::invalid_argument with fewer than 2 readings or stamps out of order
+std::vector<double> cam_angle_at(const AngleReference& ref, const std::vector<double>& times);
+
+/// The cam speed [rad/s] every `step_s` from a reference: the unwrapped angle's change over
 /// each step (a recording's speed profile, for simulating on it).
 struct SpeedTable {
   std::vector<double> time_s, speed_rad_s;
 };
-SpeedTable speed_from_readings(const std::vector<double>& stamps, const std::vector<double>& angles, double step_s);
+SpeedTable speed_profile(const AngleReference& ref, double step_s);
 
 struct AngleSignal {
   double first_angle_rad = 0.0;   ///< unwrapped angle of value[0], a multiple of 2 pi / points_per_cycle
@@ -49,6 +56,10 @@ struct SynchronousAverage {
   int cycles = 0;               ///< whole cycles averaged
   double scatter = 0.0;         ///< RMS of std_dev over the cycle / RMS of the mean
   long long first_cycle = 0;    ///< index of the first cycle averaged (floor(angle / 2 pi))
+  /// Mean over the cycles of |X_k|^2, X the DFT of one cycle, orders k = 0 .. N/2: with the
+  /// order spectrum of the mean it says how much of each order repeats from cycle to cycle
+  /// (order_coherence in spectrum.h).
+  std::vector<double> order_power;
 };
 
 /// The average over every whole cycle [2 pi j, 2 pi (j + 1)) in the signal.

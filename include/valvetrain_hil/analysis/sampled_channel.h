@@ -35,8 +35,10 @@ struct SampledChannel {
 
 struct AngleReference {
   std::string source;
-  std::string kind;  ///< "cam_state" (angle readings) or "pulse" (once per cam revolution)
-  std::vector<double> stamp_s, angle_rad;  ///< angle_rad empty for pulses
+  std::string kind;  ///< "cam_state" (angle readings) or "pulse" (a pulse per revolution or half)
+  /// cam_state: each reading's angle, wrapped to [0, 2 pi); pulse: the cam's unwrapped angle
+  /// at each pulse (its angle plus a turn, or half a turn for TDC pulses, per pulse).
+  std::vector<double> stamp_s, angle_rad;
 };
 
 }  // namespace valvetrain_hil::analysis

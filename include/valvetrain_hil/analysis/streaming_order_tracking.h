@@ -1,15 +1,17 @@
 // Computed order tracking one sample at a time, in memory that does not grow with the
 // recording: a resampler onto the cam-angle grid (Catmull-Rom through the four neighbouring
 // samples, as resample_to_angle) feeding an accumulator of the synchronous average (sums and
-// sums of squares per grid point over whole cycles; a cycle a run does not cover whole is in
-// none). resample_to_angle and synchronous_average are these, run over a whole signal.
+// sums of squares per grid point, and the power of each order, over whole cycles; a cycle a
+// run does not cover whole is in none). resample_to_angle and synchronous_average are these, run over a whole signal.
 #pragma once
 
 #include "valvetrain_hil/analysis/order_tracking.h"
+#include "valvetrain_hil/analysis/real_fft.h"
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace valvetrain_hil::analysis {
@@ -44,7 +46,8 @@ class SynchronousAccumulator {
 
  private:
   int N_;
-  std::vector<double> cycle_, sum_, sum_sq_;
+  std::vector<double> cycle_, sum_, sum_sq_, order_power_sum_;
+  std::shared_ptr<RealFft> fft_;  // one plan per accumulator; shared by copies, used by one at a time
   long long prev_ = 0, first_cycle_ = 0;
   bool has_prev_ = false;
   int filled_ = -1, cycles_ = 0;
