@@ -56,7 +56,7 @@ std::string datatype(rosbag::Bag& bag, const std::string& path, const std::strin
   rosbag::View view(bag, rosbag::TopicQuery(topic));
   const auto connections = view.getConnections();
   if (connections.empty())
-    throw BagReadError(path + ": no topic '" + topic + "'; the bag has: " + topics_of(bag));
+    throw BagReadError(path + ": no topic '" + topic + "' with messages (a topic that never published is not recorded); the bag has: " + topics_of(bag));
   if (view.size() == 0) throw BagReadError(path + ": topic '" + topic + "' has no messages");
   return connections.front()->datatype;
 }

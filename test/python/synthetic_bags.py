@@ -26,11 +26,14 @@ def cycle_shape(theta):
 
 def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, delay_rad=0.0, noise=0.0,
           kind="imu", drop=(), with_cam_state=True, with_pulses=False, pulse_every=2 * np.pi, pulse_first=0.0,
-          stamp0=1000.0, seed=1, stamp_jitter=0.0, accel_bag_delay=0.0, reference_bag_delay=0.0):
+          stamp0=1000.0, seed=1, stamp_jitter=0.0, accel_bag_delay=0.0, reference_bag_delay=0.0,
+          second_channel_gain=None, empty_topic=False):
     """theta(t) = omega (t + drift t^2 / 2); the channel is gain * cycle_shape(theta - delay) +
     noise; `drop`: sample index ranges [a, b) left out (gaps). `stamp_jitter`: Imu samples taken
     (and stamped) up to this fraction of a period off the uniform grid, uniformly distributed;
-    `*_bag_delay`: the bag's receive time [s] behind the header stamps (transport latency)."""
+    `*_bag_delay`: the bag's receive time [s] behind the header stamps (transport latency).
+    `second_channel_gain`: Imu only, a second channel /bench/accel_2 of the same signal times it;
+    `empty_topic`: a connection /bench/silent with no message."""
     store = typestore()
     omega = rpm * np.pi / 30
     t = np.arange(int(duration * rate)) / rate
@@ -76,12 +79,16 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
             Vec = store.types["geometry_msgs/msg/Vector3"]
             Quat = store.types["geometry_msgs/msg/Quaternion"]
             c = w.add_connection("/bench/accel", "sensor_msgs/msg/Imu", typestore=store)
+            channels = [(c, 1.0)]
+            if second_channel_gain is not None:
+                channels.append((w.add_connection("/bench/accel_2", "sensor_msgs/msg/Imu", typestore=store),
+                                 second_channel_gain))
             zero9 = np.zeros(9)
-            for i in np.flatnonzero(keep):
+            for (c, g), i in ((cg, i) for i in np.flatnonzero(keep) for cg in channels):
                 m = Imu(header=Header(seq=int(i), stamp=stamp(stamp0 + t[i]), frame_id="valve"),
                         orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0), orientation_covariance=zero9,
                         angular_velocity=Vec(x=0.0, y=0.0, z=0.0), angular_velocity_covariance=zero9,
-                        linear_acceleration=Vec(x=0.0, y=0.0, z=float(x[i])), linear_acceleration_covariance=zero9)
+                        linear_acceleration=Vec(x=0.0, y=0.0, z=float(g * x[i])), linear_acceleration_covariance=zero9)
                 w.write(c, int((stamp0 + t[i] + accel_bag_delay) * 1e9), store.serialize_ros1(m, "sensor_msgs/msg/Imu"))
         else:
             Batch = store.types["valvetrain_hil/msg/AccelerometerBatch"]
@@ -97,4 +104,6 @@ def write(path, *, rpm=700.0, drift=0.0, duration=2.0, rate=10000.0, gain=1.0, d
                           samples=x[first:first + per].astype(np.float32))
                 w.write(c, int((stamp0 + t[first] + accel_bag_delay) * 1e9),
                         store.serialize_ros1(m, "valvetrain_hil/msg/AccelerometerBatch"))
+        if empty_topic:
+            w.add_connection("/bench/silent", "sensor_msgs/msg/Imu", typestore=store)
     return path

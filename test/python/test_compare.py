@@ -40,6 +40,7 @@ def bags(tmp_path_factory):
         "late_reference": synthetic_bags.write(d / "late_reference.bag", kind="imu", duration=1.5,
                                                reference_bag_delay=0.25),
         "plain": synthetic_bags.write(d / "plain.bag", kind="imu", duration=1.5),
+        "two": synthetic_bags.write(d / "two.bag", kind="imu", duration=1.5, second_channel_gain=0.5, empty_topic=True),
         "dir": d,
     }
 
@@ -123,6 +124,21 @@ def test_bag_time_behind_the_header_stamps_changes_nothing(bags, late):
         assert ch["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
 
 
+def test_several_channels_at_once(bags):
+    report = bags["dir"] / "report_two"
+    p = run_valvetrain("compare", "--measured", bags["two"], "--simulated", bags["sim"], "--topic",
+                       f"/bench/accel={SIM_TOPIC}", "--topic", f"/bench/accel_2={SIM_TOPIC}", "--report", report,
+                       "--no-plots")
+    assert p.returncode == 0, p.stderr
+    channels = json.loads((report / "report.json").read_text())["channels"]
+    assert [c["name"] for c in channels] == ["accel", "accel_2"]
+    # The second channel is the first at half the gain: M = 1 / 0.5 - 1 = +1.
+    assert channels[0]["metrics"]["sprague_geers_magnitude"] == pytest.approx(0.0, abs=1e-3)
+    assert channels[1]["metrics"]["sprague_geers_magnitude"] == pytest.approx(1.0, abs=2e-3)
+    assert channels[1]["metrics"]["pearson_r"] == pytest.approx(1.0, abs=1e-6)
+    assert p.stdout.count("accel") >= 2 and (report / "accel_2_average.csv").exists()
+
+
 def test_a_drifting_speed_is_tracked(bags):
     ch, _ = compare(bags, "drift")
     assert ch["metrics"]["pearson_r"] > 0.999 and abs(ch["metrics"]["sprague_geers_magnitude"]) < 0.005
@@ -154,6 +170,23 @@ def test_bad_input_is_a_clear_error_and_leaves_no_report(bags, tmp_path):
     assert p.returncode == 2 and "no topic '/bench/nothing'" in p.stderr and "/bench/accel (sensor_msgs/Imu)" in p.stderr
     _, p = compare(bags, "known", "/valvetrain/cam_state", ok=False)
     assert p.returncode == 2 and "valvetrain_hil/CamState" in p.stderr and "sensor_msgs/Imu" in p.stderr
+    _, p = compare(bags, "two", "/bench/silent", ok=False)
+    # A topic whose publisher never sent anything (written by rosbags as a connection without
+    # messages; rosbag record leaves it out altogether): the same clear error.
+    assert p.returncode == 2 and "no topic '/bench/silent' with messages" in p.stderr, p.stderr
+    # A recording cut off before its index was written (rosbag record killed): say how to reindex.
+    rosbag = pytest.importorskip("rosbag")
+    unindexed = tmp_path / "unindexed.bag"
+    with rosbag.Bag(str(bags["known"])) as src:
+        messages = list(src.read_messages(topics=["/bench/accel", "/valvetrain/cam_state"]))
+    out = rosbag.Bag(str(unindexed) + ".tmp", "w")
+    for topic, m, t in messages:
+        out.write(topic, m, t)
+    out._file.flush()
+    unindexed.write_bytes((pathlib.Path(str(unindexed) + ".tmp")).read_bytes())  # as it was before close
+    out.close()
+    _, p = compare(bags, str(unindexed), ok=False)
+    assert p.returncode == 2 and "not indexed" in p.stderr and "rosbag reindex" in p.stderr, p.stderr
     truncated = tmp_path / "truncated.bag"
     data = bags["known"].read_bytes()
     truncated.write_bytes(data[: len(data) // 2])
