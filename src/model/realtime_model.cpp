@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <stdexcept>
 
@@ -109,10 +110,19 @@ struct RealtimeModel::Element {
   const CamProfile* profile = nullptr;
   double lobe_centre_rad = 0.0;
   CamTappetParameters contact;
-  std::unique_ptr<ReducedElement> model;
-  // The outputs that are linear in the state, built once, in this order.
+  // Two bases (reduced_element.h): [0] the valve off its seat, [1] on it; `model` is the one
+  // in use, switched when the seat closes or opens, the state projected across.
+  std::unique_ptr<ReducedElement> bases[2];
+  ReducedElement::Projection to_other[2];  // from base b to base 1 - b
+  const ReducedElement* model = nullptr;
+  int base = 0;
+  int slots = 0;  // state coordinates reserved: the larger base's modes (the other's rest at zero)
+  // The valve's velocity change at the base switches since the last output: the seat's
+  // impact, which the projection makes instantaneous (output() reports it as an acceleration).
+  double seat_impulse_m_s = 0.0;
+  // The outputs that are linear in the state, built once per base, in this order.
   enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
-  ReducedElement::ProbeSet probes;
+  ReducedElement::ProbeSet probes[2];
   double spring_preload_N = 0.0;
   double film = 1e-6;
   std::size_t profile_hint = 0;  // the cam profile's last interval
@@ -196,6 +206,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   // blew up within two steps (measured). The outputs keep it (cphi, node deviations).
   s.torsion.residual_lagged = s.torsion.residual;
   s.torsion.residual_lagged.diagonal().setZero();
+  if (std::getenv("VT_NO_LAG")) { s.y.residual_lagged.setZero(); s.z.residual_lagged.setZero(); }
+  if (std::getenv("VT_NO_LAG_T")) s.torsion.residual_lagged.setZero();
   s.y.build_outputs(1.0);
   s.z.build_outputs(1.0);
   s.torsion.build_outputs(-1.0);
@@ -233,16 +245,21 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double r = el.cos_a * el.cos_a * s.y.residual(j, j) + el.sin_a * el.sin_a * s.z.residual(j, j);
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
-    el.model = std::make_unique<ReducedElement>(p, fc);
-    const ReducedElement& rm = *el.model;
-    el.probes = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
-                                           rm.displacement(ValveTrainElement::kValveLower),
-                                           rm.velocity(ValveTrainElement::kValveLower),
-                                           rm.connection_force(ValveTrainElement::kPushrodSpring),
-                                           rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1)});
+    for (int b = 0; b < 2; ++b) {
+      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1);
+      const ReducedElement& rm = *el.bases[b];
+      el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
+                                                rm.displacement(ValveTrainElement::kValveLower),
+                                                rm.velocity(ValveTrainElement::kValveLower),
+                                                rm.connection_force(ValveTrainElement::kPushrodSpring),
+                                                rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1)});
+    }
+    for (int b = 0; b < 2; ++b) el.to_other[b] = el.bases[b]->projection_to(*el.bases[1 - b]);
+    el.model = el.bases[0].get();
+    el.slots = std::max(el.bases[0]->modes(), el.bases[1]->modes());
     el.spring_preload_N = p.spring.preload_N;
     el.offset = offset;
-    offset += el.model->modes();
+    offset += el.slots;
     const auto& ct = el.model->full().connections()[ValveTrainElement::kCamTappet];
     el.contact = cam_tappet_parameters(e, cam, ContactLaw::make(ct.stiffness, ct.damping, p.spring.preload_N * p.rocker.ratio));
     layout_.element_names.push_back(el.name);
@@ -258,13 +275,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   for (auto* f : {&flow_xx_, &flow_xv_, &flow_vx_, &flow_vv_, &half_kick_}) f->assign(static_cast<std::size_t>(n_), 0.0);
   double c_coupling = 0.0;  // the damping left explicit: between modes
   for (auto& el : elements_) {
-    const auto k = el.model->modal_stiffness();
-    const auto c = el.model->modal_damping_diagonal();
-    for (int i = 0; i < el.model->modes(); ++i) {
-      own_stiffness_[static_cast<std::size_t>(el.offset + i)] = k[i];
-      own_damping_[static_cast<std::size_t>(el.offset + i)] = c[i];
-    }
-    c_coupling = std::max(c_coupling, el.model->coupling_damping_bound());
+    load_base(el);
+    for (const auto& b : el.bases) c_coupling = std::max(c_coupling, b->coupling_damping_bound());
   }
   for (ShaftPart* part : {&s.y, &s.z, &s.torsion}) {
     part->damping = 0.5 * (part->damping + part->damping.transpose()).eval();
@@ -287,7 +299,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   double high = 0.0;
   for (const auto* list : {&retained_.element_hz, &retained_.bending_y_hz, &retained_.bending_z_hz, &retained_.torsion_hz})
     for (double f : *list) high = std::max(high, f);
-  for (const auto& el : elements_) high = std::max(high, el.model->highest_retained_hz());
+  for (const auto& el : elements_)
+    for (const auto& b : el.bases) high = std::max(high, b->highest_retained_hz());
   retained_.highest_hz = high;
   retained_.coordinates = n_;
   // The damping between modes is taken at a predicted velocity (explicit): it needs h c < 2
@@ -407,6 +420,73 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   at -= s.torsion.omega2.cwiseProduct(xt);
 }
 
+void RealtimeModel::load_base(Element& el) {
+  const ReducedElement& m = *el.model;
+  const auto k = m.modal_stiffness();
+  const auto c = m.modal_damping_diagonal();
+  for (int i = 0; i < el.slots; ++i) {
+    const auto j = static_cast<std::size_t>(el.offset + i);
+    own_stiffness_[j] = i < m.modes() ? k[i] : 0.0;
+    own_damping_[j] = i < m.modes() ? c[i] : 0.0;
+    if (flow_step_ > 0.0) update_flow(j);
+  }
+}
+
+void RealtimeModel::update_flow(std::size_t i) {
+  const double h = flow_step_;
+  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
+  flow_xx_[i] = f.xx;
+  flow_xv_[i] = f.xv;
+  flow_vx_[i] = f.vx;
+  flow_vv_[i] = f.vv;
+  half_kick_[i] = 0.5 * h * f.kick;
+}
+
+void RealtimeModel::set_base(Element& el, int base, bool project) {
+  if (base == el.base) return;
+  const auto off = static_cast<std::size_t>(el.offset);
+  double* x = x_.data() + off;
+  double* v = v_.data() + off;
+  double probe[Element::kProbes];
+  if (project) {
+    el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    el.seat_impulse_m_s -= probe[Element::kValveVel];
+    double eta[ReducedElement::kMaxModes], eta_dot[ReducedElement::kMaxModes];
+    ReducedElement::project(el.to_other[el.base], el.model->modes(), x, v, el.u, el.u_dot, el.u_ddot, el.forces, eta,
+                            eta_dot);
+    const int m = el.bases[base]->modes();
+    for (int i = 0; i < el.slots; ++i) {
+      x[i] = i < m ? eta[i] : 0.0;
+      v[i] = i < m ? eta_dot[i] : 0.0;
+    }
+  } else {
+    std::fill(x, x + el.slots, 0.0);
+    std::fill(v, v + el.slots, 0.0);
+  }
+  el.base = base;
+  el.model = el.bases[base].get();
+  load_base(el);
+  double* a = a_.data() + off;
+  std::fill(a, a + el.slots, 0.0);
+  // The new base's coupling accelerations at the projected state: the next step's first kick.
+  el.forces = el.model->coupling(x, v, el.u, el.u_dot, el.u_ddot, a, stiffness_in_kicks_, ReducedElement::Forces());
+  if (project) {
+    el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    el.seat_impulse_m_s += probe[Element::kValveVel];
+  }
+}
+
+int RealtimeModel::seat_base(const Element& el) {
+  // Open base: seated once the valve is through its seat; seated base: while the seat carries load.
+  return el.base == 0 ? (el.forces.compression_m[2] > 0.0 ? 1 : 0) : (el.forces.contact_N[2] > 0.0 ? 1 : 0);
+}
+
+void RealtimeModel::seat_contacts() {
+  // A valve that reaches its seat stays on it (the projection takes its velocity: a plastic
+  // impact, reported as the impulse it is); one the seat no longer holds leaves it.
+  for (auto& el : elements_) set_base(el, seat_base(el), true);
+}
+
 void RealtimeModel::update_films(double h) {
   for (auto& el : elements_) {
     if (!(el.lub.normal_force > 0.0) || !(el.rho > 0.0)) continue;  // separated: film held
@@ -428,15 +508,8 @@ bool RealtimeModel::step(double h) {
   // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
   // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
   if (std::abs(h - flow_step_) > 1e-9 * h) {  // advance_to's equal steps differ in rounding only
-    for (int i = 0; i < n_; ++i) {
-      const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
-      flow_xx_[i] = f.xx;
-      flow_xv_[i] = f.xv;
-      flow_vx_[i] = f.vx;
-      flow_vv_[i] = f.vv;
-      half_kick_[i] = 0.5 * h * f.kick;
-    }
     flow_step_ = h;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) update_flow(i);
   }
   // The velocity-dependent coupling is taken at the predicted velocity v_pred_.
   kernels::kick_and_flow(n_, flow_xx_.data(), flow_xv_.data(), flow_vx_.data(), flow_vv_.data(), half_kick_.data(),
@@ -445,6 +518,7 @@ bool RealtimeModel::step(double h) {
   evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
   const double check = kernels::closing_kick(n_, half_kick_.data(), a_.data(), v_.data());
   update_films(h);
+  seat_contacts();
   ++steps_;
   if (!std::isfinite(check)) {
     for (const auto& el : elements_)
@@ -468,7 +542,7 @@ bool RealtimeModel::step(double h) {
         failure_ = "the real-time model went unstable: " + el.name + " " + kContact[j] + " force " +
                    std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
                    " s (cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
-                   " Hz; measured stable on the default engine at 4 and 6 kHz only: README, \"Two models\")";
+                   " Hz; measured stable on the default engine at 2.5 to 6 kHz: README, \"Two models\")";
         return false;
       }
   return true;
@@ -494,8 +568,20 @@ double RealtimeModel::static_state(double t, std::vector<double>& x) {
   for (int it = 0; it < 100; ++it) {
     evaluate(t, x.data(), zero.data(), acc.data());  // shaft at the cams, lifts, forces
     for (auto& el : elements_) {
-      const Eigen::VectorXd eta = el.model->equilibrium(el.u);
-      std::copy(eta.data(), eta.data() + eta.size(), x.begin() + el.offset);
+      // In the base of the seat's state at the equilibrium (set_base works on x_: x here is
+      // the caller's, so the base is only chosen, the state written below).
+      for (int pass = 0; pass < 2; ++pass) {
+        const Eigen::VectorXd eta = el.model->equilibrium(el.u);
+        std::fill(x.begin() + el.offset, x.begin() + el.offset + el.slots, 0.0);
+        std::copy(eta.data(), eta.data() + eta.size(), x.begin() + el.offset);
+        std::vector<double> a(static_cast<std::size_t>(el.model->modes()));
+        el.forces = el.model->evaluate(eta.data(), zero.data(), el.u, 0.0, 0.0, a.data(), ReducedElement::Forces(), 1e-10);
+        const int wanted = seat_base(el);
+        if (wanted == el.base) break;
+        el.base = wanted;
+        el.model = el.bases[wanted].get();
+        load_base(el);
+      }
     }
     evaluate(t, x.data(), zero.data(), acc.data());
     change = 0.0;
@@ -543,9 +629,11 @@ void RealtimeModel::reset(double t0) {
   steps_ = 0;
   evaluations_ = 0;
   failure_.clear();
+  last_output_t_ = NAN;
+  for (auto& el : elements_) el.seat_impulse_m_s = 0.0;
 }
 
-void RealtimeModel::output(Sample& out) const {
+void RealtimeModel::output(Sample& out) {
   Shaft& s = *shaft_;  // work space only
   const DriveState drive = speed_.at(t_);
   out.time_s = t_;
@@ -581,13 +669,13 @@ void RealtimeModel::output(Sample& out) const {
   const Eigen::VectorXd &cy = s.cy, &cz = s.cz, &cphi = s.cphi;
   out.elements.resize(elements_.size());
   for (std::size_t i = 0; i < elements_.size(); ++i) {
-    const Element& el = elements_[i];
+    Element& el = elements_[i];
     ElementSample& o = out.elements[i];
     const ReducedElement& m = *el.model;
     const double* eta = x_.data() + el.offset;
     const double* eta_dot = v_.data() + el.offset;
     double probe[Element::kProbes];
-    m.measure(el.probes, eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     o.lift_kin_m = el.lift.lift_m;
     o.tappet_disp_m = probe[Element::kTappetDisp];
     o.normal_force_N = el.forces.contact_N[0];
@@ -602,10 +690,17 @@ void RealtimeModel::output(Sample& out) const {
     o.valve_disp_m = probe[Element::kValveDisp];
     o.valve_vel_m_s = probe[Element::kValveVel];
     o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot);
+    // The seat's impacts since the last output as the mean acceleration over that interval
+    // (what an accelerometer sampled with a boxcar average reads; below the cut-off the
+    // impact is short enough for its length not to matter).
+    const double interval = std::isfinite(last_output_t_) && t_ > last_output_t_ ? t_ - last_output_t_ : step_;
+    o.valve_accel_mps2 += el.seat_impulse_m_s / interval;
+    el.seat_impulse_m_s = 0.0;
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
     o.angular_deviation_rad = cphi[el.cam];
   }
+  last_output_t_ = t_;
 }
 
 std::vector<double> RealtimeModel::linearised_frequencies_hz() {
@@ -615,6 +710,8 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   // eigenvalues of -A are w^2 (A is not exactly symmetric: the lagged shaft coupling).
   const std::vector<double> x_saved = x_, v_saved = v_, a_saved = a_;
   const double t_saved = t_;
+  std::vector<int> bases_saved;
+  for (const auto& el : elements_) bases_saved.push_back(el.base);
   linearising_ = quasi_static_ = true;
   std::vector<double> x(static_cast<std::size_t>(n_), 0.0), zero(x.size(), 0.0), ap(x.size()), am(x.size());
   static_state(t_, x);
@@ -644,6 +741,12 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   for (int i = 0; i < ev.size(); ++i) hz.push_back(std::sqrt(std::max(0.0, ev[i].real())) / (2 * M_PI));
   std::sort(hz.begin(), hz.end());
   // Back to where the run was.
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    Element& el = elements_[i];
+    el.base = bases_saved[i];
+    el.model = el.bases[el.base].get();
+    load_base(el);
+  }
   x_ = x_saved;
   v_ = v_saved;
   t_ = t_saved;

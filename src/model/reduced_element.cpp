@@ -14,10 +14,17 @@ constexpr int kConn[ReducedElement::kContacts] = {ValveTrainElement::kCamTappet,
                                                   ValveTrainElement::kValveSeat};
 }
 
-ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz) : full_(p) {
+ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base) : full_(p) {
   const int n = full_.dof_count();
   const Eigen::MatrixXd m = full_.mass().asDiagonal();
-  const auto closed = full_.valve_open_set();  // cam, tappet-pushrod, pushrod-rocker, lash closed
+  auto closed = full_.valve_open_set();  // cam, tappet-pushrod, pushrod-rocker, lash closed
+  // Seated: the valve on its seat and the rocker off its tip (the lash open), the state of
+  // the base circle. (Every contact closed instead makes the lash's removal nearly singular:
+  // its static flexibility lies almost all in the dropped modes, 1 - k R ~ 0; measured.)
+  closed[ValveTrainElement::kValveSeat] = seated_base;
+  closed[ValveTrainElement::kRockerValve] = !seated_base;
+  in_base_[1] = !seated_base;
+  in_base_[2] = seated_base;
   const Eigen::MatrixXd k = full_.stiffness(closed), c = full_.damping(closed);
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, kContacts);
   const double f0 = p.spring.preload_N, ratio = p.rocker.ratio;
@@ -116,7 +123,8 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     const Eigen::Vector3d d = Eigen::Vector3d(d_lin[0], d_lin[1], d_lin[2]) - residual_ * g;
     Eigen::Vector3d res, slope;
     for (int j = 0; j < kContacts; ++j) {
-      const ContactForce cf = model::evaluate(laws_[j], d[j], rate[j]);
+      // The open base's seat acts by impacts only (RealtimeModel::seat_contacts).
+      const ContactForce cf = j == 2 && !in_base_[2] ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
       // The base model's linear spring acts on a.q (+ the cam input), without the gap.
       const double lin = in_base_[j] ? laws_[j].stiffness_N_m * (d[j] + gap_[j]) + laws_[j].damping_Ns_m * rate[j] : 0.0;
       const double dlin = in_base_[j] ? laws_[j].stiffness_N_m : 0.0;
@@ -124,12 +132,14 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
       res[j] = g[j] - (cf.force_N - lin);
       slope[j] = cf.d_force_d_compression - dlin;
     }
+    out.compression_m = d;
     if (res.lpNorm<Eigen::Infinity>() < tolerance_N) break;  // the warm start often is the answer
     // J = I + diag(slope) R; a 3x3 inverse in closed form (cheaper than a pivoting LU, and J
     // is far from singular: R is a flexibility, slope a stiffness change, I + S R > 0).
     const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
     g -= jac.inverse() * res;
   }
+  out.compression_rate_m_s = Eigen::Vector3d(rate[0], rate[1], rate[2]);
   const double* c = kOwnDamping ? modal_damping_.data() : modal_damping_coupling_.data();
   kernels::modal_accelerations(m, modal_const_.data(), modal_input_.data(), f_in, modal_input_rate_.data(), u_dot, bt,
                                g.data(), c, eta_dot, kOwnStiffness ? omega2_.data() : nullptr, eta, eta_ddot);
@@ -164,6 +174,36 @@ double ReducedElement::valve_accel_from_coupling(const double* eta, const double
              kernels::dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot);
   if (!with_own_stiffness) a -= valve_row_stiffness_.dot(Eigen::Map<const Eigen::VectorXd>(eta, m));
   return a;
+}
+
+ReducedElement::Projection ReducedElement::projection_to(const ReducedElement& to) const {
+  const Eigen::MatrixXd phi_m = to.shapes_.transpose() * full_.mass().asDiagonal();  // Phi'^T M
+  Projection p;
+  p.on_eta = phi_m * shapes_;
+  p.on_correction = -(phi_m * g_res_b_);
+  p.constant = phi_m * g_res_const_;
+  p.on_input_force = phi_m * g_res_input_;
+  p.on_u_ddot = phi_m * g_res_inertia_;
+  p.on_u_dot = phi_m * psi_;
+  p.k_input = k_ct_;
+  p.c_input = c_ct_;
+  return p;
+}
+
+void ReducedElement::project(const Projection& p, int from_modes, const double* eta, const double* eta_dot, double u,
+                             double u_dot, double u_ddot, const Forces& f, double* eta_to, double* eta_dot_to) {
+  const double f_in = p.k_input * u + p.c_input * u_dot;
+  const Eigen::Index to_modes = p.on_eta.rows();
+  for (Eigen::Index i = 0; i < to_modes; ++i) {
+    double x = p.constant[i] + p.on_input_force[i] * f_in + p.on_u_ddot[i] * u_ddot, v = p.on_u_dot[i] * u_dot;
+    for (int j = 0; j < kContacts; ++j) x += p.on_correction(i, j) * f.correction_N[j];
+    for (int j = 0; j < from_modes; ++j) {
+      x += p.on_eta(i, j) * eta[j];
+      v += p.on_eta(i, j) * eta_dot[j];
+    }
+    eta_to[i] = x;
+    eta_dot_to[i] = v;
+  }
 }
 
 ReducedElement::Probe ReducedElement::displacement(int dof) const {

@@ -7,7 +7,10 @@
 //    flexibility at a cam is put in series with that cam's contact (so the static deflection
 //    under a cam force stays exact), and between cams it acts with the previous step's forces;
 //  - each valve train: reduced_element.h (its modes below the cut-off, residual flexibility
-//    along the three contacts that can open, an algebraic contact balance);
+//    along the three contacts that can open, an algebraic contact balance) in two bases, the
+//    valve off its seat and on it, switched when the valve reaches or leaves its seat (the
+//    seat's stiffness never enters the open base's coordinates: there it would be a ~6 kHz
+//    mode at any cut-off, which set the step's stability and rang on after seating);
 //  - the EHL film and friction (cam_tappet_contact.h's lubricated part) once per step, the
 //    film advanced by its exact relaxation toward the Dowson-Higginson value, limited by the
 //    squeeze film, so its 10 us time constant sets no step limit.
@@ -82,8 +85,9 @@ class RealtimeModel {
   double time_s() const { return t_; }
   double step_s() const { return step_; }
 
-  /// Outputs at time_s().
-  void output(Sample& out) const;
+  /// Outputs at time_s(). Not const: the valve accelerations include the seat impacts since
+  /// the previous output (reported once, as the mean acceleration over that interval).
+  void output(Sample& out);
   const OutputLayout& layout() const { return layout_; }
   std::string failure_reason() const { return failure_; }
   const SpeedProfile& speed() const { return speed_; }
@@ -123,6 +127,17 @@ class RealtimeModel {
   /// stiffness and damping (what the step's exact flow integrates).
   void evaluate(double t, const double* x, const double* v, double* a, bool coupling_only = false);
   void update_films(double h);
+  /// Each coordinate's own stiffness and damping (and its flow) from the element's base.
+  void load_base(Element& el);
+  void update_flow(std::size_t coordinate);  ///< its flow over flow_step_
+  /// The element in `base` from now on; `project`: its state carried across
+  /// (ReducedElement::project), else zeroed.
+  void set_base(Element& el, int base, bool project);
+  /// The base the seat's state of the last evaluation calls for (the quasi-static start).
+  static int seat_base(const Element& el);
+  /// After a step: valves that reached their seat go to the seated base, valves the seat no
+  /// longer holds back to the open one (the state projected across).
+  void seat_contacts();
   double static_state(double t, std::vector<double>& x);
 
   SpeedProfile speed_;
@@ -150,6 +165,7 @@ class RealtimeModel {
   std::string failure_;
   bool quasi_static_ = false;  // while the initial state is solved: no friction memory
   bool linearising_ = false;   // while linearised_frequencies_hz() runs
+  double last_output_t_ = NAN;  // model time of the last output()
 };
 
 }  // namespace valvetrain_hil::model

@@ -1,7 +1,9 @@
 // A valve-train element reduced below a cut-off frequency for the real-time model: modal
-// coordinates of the linear chain (lash taken up, valve off its seat, cam contact closed) plus
-// the residual flexibility of the dropped modes along the three contacts that can open
-// (cam-tappet, rocker-valve lash, valve seat). The stiff local modes of the contacts are gone;
+// coordinates of the linear chain in one contact state (the base: the cam contact closed, and
+// the lash taken up with the valve off its seat or, for the seated base, the valve on its seat
+// with the lash open) plus the residual
+// flexibility of the dropped modes along the three contacts that can open (cam-tappet,
+// rocker-valve lash, valve seat). The stiff local modes of the contacts are gone;
 // each contact's force follows from a 3x3 algebraic balance (its law in series with the
 // residual flexibility), so the contacts stay unilateral. Work per evaluation is bounded (at
 // most kNewtonIterations of the balance) and nothing is allocated after construction: the
@@ -28,6 +30,8 @@ struct ReducedElementForces {
   /// Contact corrections (force minus the base model's linear force): the next evaluation's
   /// Newton start.
   Eigen::Vector3d correction_N = Eigen::Vector3d::Zero();
+  /// Each contact's compression [m] and its rate [m/s] (the residual part quasi-static).
+  Eigen::Vector3d compression_m = Eigen::Vector3d::Zero(), compression_rate_m_s = Eigen::Vector3d::Zero();
 };
 
 /// A linear output of a reduced chain (a displacement, a velocity, a bilateral spring's force):
@@ -43,6 +47,17 @@ struct ReducedElementProbe {
 
 /// Several probes evaluated together: their modal weights as the columns of two matrices, so
 /// an output of all of them is two small matrix products.
+/// How the state of one base becomes that of another when the valve leaves or reaches its
+/// seat: the chain's physical displacement and velocity (retained modes plus the dropped
+/// modes' quasi-static share) projected on the new base's modes, eta' = Phi'^T M q. What the
+/// old state held in the new base's dropped modes is lost (it is above the cut-off there).
+struct ReducedElementProjection {
+  Eigen::MatrixXd on_eta;         ///< new modes x old modes: Phi'^T M Phi
+  Eigen::MatrixXd on_correction;  ///< new modes x 3: -Phi'^T M G_res B
+  Eigen::VectorXd constant, on_input_force, on_u_ddot, on_u_dot;  ///< new modes
+  double k_input = 0.0, c_input = 0.0;  ///< the closed cam spring's force k u + c u'
+};
+
 struct ReducedElementProbeSet {
   Eigen::MatrixXd on_eta, on_eta_dot;  ///< modes x probes
   Eigen::MatrixXd scalars;             ///< probes x 5: constant, u, u', u'', input force
@@ -63,8 +78,25 @@ class ReducedElement {
   using ModalMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxModes, kMaxModes>;
   using ModalByContact = Eigen::Matrix<double, Eigen::Dynamic, kContacts, 0, kMaxModes, kContacts>;
 
+  /// @param seated_base the base with the valve on its seat and the lash open instead of the
+  ///        valve off its seat and the lash taken up: the modes of a seated valve, where the
+  ///        open base would carry the valve's stiff bounce on its seat (~6 kHz through the
+  ///        residual, at any cut-off) in its retained coordinates
   /// @throws std::invalid_argument if more than kMaxModes modes lie below the cut-off
-  ReducedElement(const ValveTrainParameters& p, double cutoff_hz);
+  ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base = false);
+  bool seated_base() const { return in_base_[2]; }
+
+  // In the open base the seat acts by impacts only (RealtimeModel::seat_contacts): through the
+  // residual its spring would be a stiff mode (~6 kHz at any cut-off) in the retained
+  // coordinates, which sets the step and rings on after seating.
+
+  using Projection = ReducedElementProjection;
+  /// The projection of this base's state onto `to`'s.
+  Projection projection_to(const ReducedElement& to) const;
+  /// `to`'s modal state from this base's state (eta, eta_dot) under the last evaluation's
+  /// input and forces (allocation-free).
+  static void project(const Projection& p, int from_modes, const double* eta, const double* eta_dot, double u,
+                      double u_dot, double u_ddot, const ReducedElementForces& f, double* eta_to, double* eta_dot_to);
 
   int modes() const { return static_cast<int>(basis_.omega_rad_s.size()); }
   const ModalBasis& basis() const { return basis_; }
