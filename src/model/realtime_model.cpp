@@ -246,7 +246,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
     for (int b = 0; b < 2; ++b) {
-      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1);
+      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1, /*seat_by_impact=*/true);
       const ReducedElement& rm = *el.bases[b];
       el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
                                                 rm.displacement(ValveTrainElement::kValveLower),
@@ -532,17 +532,19 @@ bool RealtimeModel::step(double h) {
     return false;
   }
   // A step that is unstable grows without bound long before it overflows: a contact force no
-  // pushrod valve train carries (100 kN, some 80 times this engine's peak) is reported as the
-  // failure it is rather than written out as a result.
+  // pushrod valve train carries (100 kN, some 80 times this engine's peak), whether from that or
+  // from an input far beyond the engine's range, is reported as a failure rather than written
+  // out as a result.
   constexpr double kUnphysicalForce_N = 1e5;
   for (const auto& el : elements_)
     for (int j = 0; j < 3; ++j)
       if (std::abs(el.forces.contact_N[j]) > kUnphysicalForce_N) {
         static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
-        failure_ = "the real-time model went unstable: " + el.name + " " + kContact[j] + " force " +
-                   std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
-                   " s (cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
-                   " Hz; measured stable on the default engine at 2.5 to 6 kHz: README, \"Two models\")";
+        failure_ = "the real-time model left the range of a valve train: " + el.name + " " + kContact[j] +
+                   " force " + std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
+                   " s, over 100 kN (unstable, or an input far outside the engine's: its speed, its "
+                   "configuration; cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
+                   " Hz, measured stable on the default engine from 0.8 to 6 kHz at 700-1100 r/min: README, \"Two models\")";
         return false;
       }
   return true;

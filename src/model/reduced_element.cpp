@@ -14,7 +14,8 @@ constexpr int kConn[ReducedElement::kContacts] = {ValveTrainElement::kCamTappet,
                                                   ValveTrainElement::kValveSeat};
 }
 
-ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base) : full_(p) {
+ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base, bool seat_by_impact)
+    : full_(p), seat_law_(seated_base || !seat_by_impact) {
   const int n = full_.dof_count();
   const Eigen::MatrixXd m = full_.mass().asDiagonal();
   auto closed = full_.valve_open_set();  // cam, tappet-pushrod, pushrod-rocker, lash closed
@@ -123,8 +124,7 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     const Eigen::Vector3d d = Eigen::Vector3d(d_lin[0], d_lin[1], d_lin[2]) - residual_ * g;
     Eigen::Vector3d res, slope;
     for (int j = 0; j < kContacts; ++j) {
-      // The open base's seat acts by impacts only (RealtimeModel::seat_contacts).
-      const ContactForce cf = j == 2 && !in_base_[2] ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
+      const ContactForce cf = j == 2 && !seat_law_ ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
       // The base model's linear spring acts on a.q (+ the cam input), without the gap.
       const double lin = in_base_[j] ? laws_[j].stiffness_N_m * (d[j] + gap_[j]) + laws_[j].damping_Ns_m * rate[j] : 0.0;
       const double dlin = in_base_[j] ? laws_[j].stiffness_N_m : 0.0;

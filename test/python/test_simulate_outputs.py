@@ -195,14 +195,16 @@ def test_unknown_element_and_bad_output_name(tmp_path):
     assert p.returncode == 2 and ".bag, .csv or .candump" in p.stderr
 
 
-def test_an_unstable_real_time_model_is_an_error_not_a_result(tmp_path):
-    """Below a 2.5 kHz cut-off the real-time model of the default engine is unstable (README):
-    the run stops with exit 2 naming the element, the contact and the time, and writes nothing."""
+def test_a_real_time_model_beyond_its_range_is_an_error_not_a_result(tmp_path):
+    """A contact force over 100 kN (some 80 times this engine's peak) stops the run with exit 2
+    naming the element, the contact and the time, and writes nothing. Since the seated base
+    (README, "Two models") no cut-off from 0.8 to 6 kHz goes unstable on the default engine, so
+    the input is what goes beyond: the cam at 10000 r/min, 9 times its rated speed."""
     out = tmp_path / "run.csv"
-    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 700,
-                       "--duration", 1.0, "--cutoff-hz", 1500, "--out", out, "--quiet")
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 10000,
+                       "--duration", 0.05, "--out", out, "--quiet")
     assert p.returncode == 2
-    assert "went unstable" in p.stderr and "In.2 cam-tappet force" in p.stderr and "at t = " in p.stderr
+    assert "left the range of a valve train" in p.stderr and "In.2 cam-tappet force" in p.stderr and "at t = " in p.stderr
     assert not out.exists() and not list(tmp_path.iterdir())
 
 

@@ -82,13 +82,17 @@ class ReducedElement {
   ///        valve off its seat and the lash taken up: the modes of a seated valve, where the
   ///        open base would carry the valve's stiff bounce on its seat (~6 kHz through the
   ///        residual, at any cut-off) in its retained coordinates
+  /// @param seat_by_impact in the open base, no seat spring: the caller handles the valve's
+  ///        arrival on its seat as an impact (RealtimeModel::seat_contacts); else the seat acts
+  ///        through the residual like the other contacts (the element alone, as in its tests)
   /// @throws std::invalid_argument if more than kMaxModes modes lie below the cut-off
-  ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base = false);
+  ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base = false,
+                 bool seat_by_impact = false);
   bool seated_base() const { return in_base_[2]; }
 
-  // In the open base the seat acts by impacts only (RealtimeModel::seat_contacts): through the
-  // residual its spring would be a stiff mode (~6 kHz at any cut-off) in the retained
-  // coordinates, which sets the step and rings on after seating.
+  // With seat_by_impact the open base has no seat spring (RealtimeModel::seat_contacts): through
+  // the residual it would be a stiff mode (~6 kHz at any cut-off) in the retained coordinates,
+  // which sets the step and rings on after seating.
 
   using Projection = ReducedElementProjection;
   /// The projection of this base's state onto `to`'s.
@@ -183,6 +187,7 @@ class ReducedElement {
   double k_ct_ = 0, c_ct_ = 0;
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
+  bool seat_law_ = true;  // false: the open base's seat acts by impacts only
   ModalVector valve_row_;
   ModalVector valve_row_damping_, valve_row_stiffness_;  // -row .* c_ii, row .* w_i^2
 };
