@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test bench can-code clean
+.PHONY: all deps build demo test bench can-code reproduce clean
 
 all: build
 
@@ -54,6 +54,10 @@ test: build
 	  exit $$(( rc != 0 || rc2 != 0 ))
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
+# The seed paper's figures and claims with computed verdicts, into docs/reproduction (commit it).
+reproduce: build
+	@$(SETUP) && .venv/bin/python scripts/reproduce.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/reproduction
+
 bench: build
 	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory
 	@mkdir -p bench
