@@ -13,5 +13,6 @@ int run_modes(const std::vector<std::string>& args);
 int run_run(const std::vector<std::string>& args);
 int run_bus_load(const std::vector<std::string>& args);
 int run_compare(const std::vector<std::string>& args);
+int run_sweep(const std::vector<std::string>& args);
 
 }  // namespace valvetrain_hil::cli

@@ -25,6 +25,8 @@ const char* kUsage =
     "                           expected CAN bus load of our frames (bus-load --help)\n"
     "  compare --measured BAG --simulated BAG --report DIR\n"
     "                           a bench recording against a simulation (compare --help)\n"
+    "  sweep CONFIG --cam-rpm FROM:TO:STEP --out DIR\n"
+    "                           a speed sweep: Campbell, waterfall, peaks against speed (sweep --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
     if (command == "run") return cli::run_run(args);
     if (command == "bus-load") return cli::run_bus_load(args);
     if (command == "compare") return cli::run_compare(args);
+    if (command == "sweep") return cli::run_sweep(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;
