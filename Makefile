@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test bench can-code reproduce clean
+.PHONY: all deps build demo test bench can-code reproduce study clean
 
 all: build
 
@@ -57,6 +57,10 @@ test: build
 # The seed paper's figures and claims with computed verdicts, into docs/reproduction (commit it).
 reproduce: build
 	@$(SETUP) && .venv/bin/python scripts/reproduce.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/reproduction
+
+# Solid against hollow camshaft and a fourth journal (reference model), into docs/design_study.
+study: build
+	@/usr/bin/python3 scripts/design_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/design_study
 
 bench: build
 	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory
