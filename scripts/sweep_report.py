@@ -27,7 +27,7 @@ def load(path):
     return {h: data[:, i] for i, h in enumerate(head)}
 
 
-def element_metrics(c, e, k):
+def element_metrics(c, e, k, width_m, limit):
     g = lambda q: c[f"{e}.{q}"][k]  # noqa: E731
     lift, fn, film = g("lift_kin_m"), g("normal_force_N"), g("film_thickness_m")
     seat, vdisp, vvel = g("seat_force_N"), g("valve_disp_m"), g("valve_vel_m_s")
@@ -39,6 +39,16 @@ def element_metrics(c, e, k):
         "peak_angular_deviation_rad": float(np.max(np.abs(g("angular_deviation_rad")))),
         "tappet_leaves_cam": bool(np.any(lifting & (fn <= 0.0))),
     }
+    # The lubrication margin: the shaft's slope tilts the line contact across the lobe's width,
+    # thinning the film at one edge. The measure: the largest tilt against the smallest
+    # film of the revolution; and the same at each instant of the loaded contact.
+    slope = np.abs(g("bending_slope_rad"))
+    loaded = np.isfinite(film) & (fn > 0.1 * np.max(fn))
+    tilt_m = float(np.max(slope) * width_m)
+    out["peak_tilt_across_lobe_m"] = tilt_m
+    out["tilt_over_min_film"] = tilt_m / out["min_film_thickness_m"] if out["min_film_thickness_m"] else None
+    out["tilt_over_film_same_instant"] = float(np.max(slope[loaded] * width_m / film[loaded])) if loaded.any() else None
+    out["lubrication_flag"] = out["tilt_over_min_film"] is not None and out["tilt_over_min_film"] > limit
     # Seating: the first sample, after the lift, with the seat loaded again.
     after = np.flatnonzero(lifting)
     seated = np.flatnonzero((np.arange(len(seat)) > (after[-1] if len(after) else -1)) & (seat > 0.0))
@@ -58,6 +68,7 @@ def main(d, plots=True):
     if not points:
         sys.exit(f"sweep_report: no points in {d / 'points'}")
     modes = json.loads((d / "modes.json").read_text())
+    engine = json.loads((d / "engine.json").read_text())
     speeds, per = [], {}
     spectra = []
     for rpm, path in points:
@@ -67,24 +78,31 @@ def main(d, plots=True):
         elements = sorted({h.rsplit(".", 1)[0] for h in c if h.endswith(".lift_kin_m")})
         speeds.append(rpm)
         for e in elements:
-            per.setdefault(e, []).append(element_metrics(c, e, k))
+            per.setdefault(e, []).append(element_metrics(c, e, k, engine["cam_width_m"][e], engine["lubrication_limit"]))
         x = c[f"{elements[0]}.valve_accel_mps2"][t > 60.0 / rpm] if (t > 60.0 / rpm).sum() > 64 else c[f"{elements[0]}.valve_accel_mps2"]
         w = np.hanning(len(x))
         f = np.fft.rfftfreq(len(x), d=1 / 20000.0)
         spectra.append((f, 2 * np.abs(np.fft.rfft((x - x.mean()) * w)) / w.sum()))
     first = lambda e, key: next((s for s, m in zip(speeds, per[e]) if m[key]), None)  # noqa: E731
     summary = {e: {"valve_float_from_cam_rpm": first(e, "tappet_leaves_cam"),
-                   "first_seat_bounce_at_cam_rpm": first(e, "valve_bounces")} for e in per}
+                   "first_seat_bounce_at_cam_rpm": first(e, "valve_bounces"),
+                   "lubrication_flag_at_cam_rpm": [s for s, m in zip(speeds, per[e]) if m["lubrication_flag"]]}
+               for e in per}
     result = {"cam_rpm": speeds, "elements": per, "summary": summary,
               "definitions": {"window": "the last revolution of each run",
                               "tappet_leaves_cam": f"normal force zero while the kinematic lift is above {LIFTING_M * 1e3:g} mm",
                               "valve_bounces": f"the valve back off its seat by more than {BOUNCE_M * 1e6:g} um after it first seats",
-                              "seating_velocity_m_s": "the valve's speed one sample before the seat is loaded again"},
+                              "seating_velocity_m_s": "the valve's speed one sample before the seat is loaded again",
+                              "tilt_over_min_film": "max |bending slope| x lobe width / minimum film of the revolution",
+                              "tilt_over_film_same_instant": "max of |slope| x width / film while the load is above 10 % "
+                                                             "of its peak",
+                              "lubrication_flag": f"tilt_over_min_film above {engine['lubrication_limit']:g}"},
               "natural_frequencies_hz": modes["system"]["frequencies_hz"], "modes_config_sha256": modes["config_sha256"]}
     (d / "sweep.json").write_text(json.dumps(result, indent=1) + "\n")
     for e, s in summary.items():
         print(f"{e}: valve float from {s['valve_float_from_cam_rpm'] or 'no speed swept'}, seat bounce from "
-              f"{s['first_seat_bounce_at_cam_rpm'] or 'no speed swept'} r/min")
+              f"{s['first_seat_bounce_at_cam_rpm'] or 'no speed swept'} r/min, lubrication margin exceeded at "
+              f"{len(s['lubrication_flag_at_cam_rpm'])} of {len(speeds)} speeds")
     if plots:
         plot(d, speeds, per, spectra, modes)
 
@@ -130,8 +148,9 @@ def plot(d, speeds, per, spectra, modes):
     keys = [("peak_normal_force_N", "peak cam normal force [N]", 1), ("min_film_thickness_m", "minimum film [um]", 1e6),
             ("peak_bending_deflection_m", "peak bending at the cam [um]", 1e6),
             ("peak_angular_deviation_rad", "peak angular deviation [mrad]", 1e3),
-            ("seating_velocity_m_s", "seating velocity [m/s]", 1)]
-    fig, axes = plt.subplots(len(keys), 1, figsize=(9, 11), sharex=True)
+            ("seating_velocity_m_s", "seating velocity [m/s]", 1),
+            ("tilt_over_film_same_instant", "tilt across the lobe / film", 1)]
+    fig, axes = plt.subplots(len(keys), 1, figsize=(9, 13), sharex=True)
     for ax, (key, label, scale) in zip(axes, keys):
         for e, ms in per.items():
             v = [np.nan if m[key] is None else m[key] * scale for m in ms]

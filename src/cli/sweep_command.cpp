@@ -35,6 +35,7 @@ const char* const kHelp =
     "  --model NAME           realtime (default) or reference\n"
     "  --active In.2,Ex.2     elements (default: the config's active_elements)\n"
     "  --revolutions R        per speed; the last one is evaluated (default 3)\n"
+    "  --lubrication-limit X  flag a cam where slope x lobe width / minimum film exceeds X (default 1)\n"
     "  --no-plots             sweep.json only\n"
     "  --commands-only        write DIR/commands.txt and DIR/modes.json and stop: run the points\n"
     "                         elsewhere (GNU parallel, Slurm), then scripts/sweep_report.py DIR\n";
@@ -94,7 +95,8 @@ int run_sweep(const std::vector<std::string>& argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const Arguments args(argv, {"--cam-rpm", "--out", "--jobs", "--model", "--active", "--revolutions"},
+  const Arguments args(argv, {"--cam-rpm", "--out", "--jobs", "--model", "--active", "--revolutions",
+                              "--lubrication-limit"},
                        {"--no-plots", "--quiet", "--commands-only"});
   if (args.positional().size() != 1) throw UsageError(std::string("give one CONFIG\n") + kHelp);
   for (const char* required : {"--cam-rpm", "--out"})
@@ -137,6 +139,17 @@ int run_sweep(const std::vector<std::string>& argv) {
       lines << quoted(point(out)) << "\n";  // where the points end up
     }
     lines.close();
+    {  // What the merge needs of the engine: the lobe widths (the lubrication margin).
+      std::ofstream e(partial / "engine.json");
+      e << "{\"config\": \"" << config << "\", \"lubrication_limit\": "
+        << args.number("--lubrication-limit", 0.0).value_or(1.0) << ", \"cam_width_m\": {";
+      bool first = true;
+      for (const auto& cam : loaded->engine.cams) {
+        e << (first ? "" : ", ") << "\"" << cam.name << "\": " << cam.width_m;
+        first = false;
+      }
+      e << "}}\n";
+    }
     if (!quiet) std::fprintf(stderr, "valvetrain sweep: %zu speeds, %d at a time\n", speeds.size(), jobs);
     commands.push_back({"/bin/sh", "-c", quoted({self, "modes", config, "--json", "--active", active_list}) + " > '" +
                                              (partial / "modes.json").string() + "'"});

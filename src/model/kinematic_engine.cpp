@@ -77,6 +77,7 @@ void KinematicEngine::sample(double t, double theta0, double omega, Sample& out)
     o.deflection_normal_m = 0.0;
     o.deflection_tangential_m = 0.0;
     o.angular_deviation_rad = 0.0;
+    o.bending_slope_rad = 0.0;
     torque += o.cam_torque_Nm;
   }
   out.drive_torque_Nm = torque;

@@ -33,6 +33,9 @@ struct ShaftPart {
   Eigen::MatrixXd residual_lagged;    // residual without its diagonal: the other cams' lagged share
   Eigen::MatrixXd residual_at_nodes;  // nodes x cams
   Eigen::VectorXd inertia_load;       // modal load per unit input acceleration (torsion)
+  // Bending only: the slope dv/dx at the cams from [modal coordinates; cam loads] (the slope is
+  // the DOF after the deflection at each node, camshaft_fe.h).
+  Eigen::MatrixXd slopes_out;
   // Outputs from [modal coordinates; cam loads] in one product each: [at_nodes, +-residual_at_nodes]
   // and [at_cams, +-residual] (the sign of the load: + forces in bending, - torques in torsion).
   Eigen::MatrixXd nodes_out, cams_out;
@@ -46,7 +49,8 @@ struct ShaftPart {
 
   /// node_dof[i]: the reduced matrices' DOF of node i, -1 where held.
   void build(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, const Eigen::MatrixXd& c,
-             double cutoff_hz, const std::vector<int>& cam_dofs, const std::vector<int>& node_dof) {
+             double cutoff_hz, const std::vector<int>& cam_dofs, const std::vector<int>& node_dof,
+             bool bending = false) {
     const ModalBasis b = modal_reduction(m, k, cutoff_hz, cam_dofs);
     modes = static_cast<int>(b.omega_rad_s.size());
     omega2 = b.omega_rad_s.cwiseAbs2();
@@ -68,6 +72,13 @@ struct ShaftPart {
       if (d < 0) continue;
       at_nodes.row(i) = b.shapes.row(d);
       residual_at_nodes.row(i) = g.row(d);
+    }
+    if (bending) {
+      slopes_out.resize(nc, modes + nc);
+      for (int j = 0; j < nc; ++j) {
+        const int d = cam_dofs[static_cast<std::size_t>(j)] + 1;
+        slopes_out.row(j) << b.shapes.row(d), g.row(d);
+      }
     }
     shapes = b.shapes;
   }
@@ -100,7 +111,7 @@ struct RealtimeModel::Shaft {
   Eigen::VectorXd fy, fz, torque;
   Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
-  Eigen::VectorXd cy, cz, cphi;
+  Eigen::VectorXd cy, cz, cphi, slope_y, slope_z;
 };
 
 struct RealtimeModel::Element {
@@ -167,8 +178,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   for (int c : cam_of) cam_y_dofs.push_back(2 * fe.cam_nodes()[static_cast<std::size_t>(c)]);
   for (int i = 0; i < nodes; ++i) bend_node_dof[static_cast<std::size_t>(i)] = 2 * i;
   const double fc = options_.cutoff_hz;
-  s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), fc, cam_y_dofs, bend_node_dof);
-  s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), fc, cam_y_dofs, bend_node_dof);
+  s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), fc, cam_y_dofs, bend_node_dof, true);
+  s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), fc, cam_y_dofs, bend_node_dof, true);
   Eigen::MatrixXd tm = fe.torsion_mass(), tk = fe.torsion_stiffness(), tc = fe.torsion_damping();
   s.torsion_k_row0 = tk.row(0);
   s.torsion_c_row0 = tc.row(0);
@@ -218,7 +229,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.drive_torque_on_torque = -(s.torsion_k_row0.tail(nodes - 1) * s.torsion.residual_at_nodes.bottomRows(nodes - 1));
   s.output_in = Eigen::VectorXd::Zero(std::max({s.y.nodes_out.cols(), s.z.nodes_out.cols(), s.torsion.nodes_out.cols()}));
   for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
-                             &s.phi_rate, &s.cy, &s.cz, &s.cphi})
+                             &s.phi_rate, &s.cy, &s.cz, &s.cphi, &s.slope_y, &s.slope_z})
     *v = Eigen::VectorXd::Zero(nc);
 
   // Profiles and contact parameters as the reference model's.
@@ -648,15 +659,17 @@ void RealtimeModel::output(Sample& out) {
   out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes));
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
   // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
-  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
+  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams,
+                                double* slopes) {
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
     std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
     mv(p.nodes_out, s.output_in.data(), at_nodes);
     mv(p.cams_out, s.output_in.data(), at_cams);
+    if (slopes) mv(p.slopes_out, s.output_in.data(), slopes);
   };
-  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data());
-  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data());
-  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data());
+  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data(), s.slope_y.data());
+  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data(), s.slope_z.data());
+  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data(), nullptr);
   const double* xt = x_.data() + s.torsion.offset;
   const double* vt = v_.data() + s.torsion.offset;
   if (prescribed_drive_) {
@@ -701,6 +714,7 @@ void RealtimeModel::output(Sample& out) {
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
     o.angular_deviation_rad = cphi[el.cam];
+    o.bending_slope_rad = el.cos_a * s.slope_y[el.cam] + el.sin_a * s.slope_z[el.cam];
   }
   last_output_t_ = t_;
 }

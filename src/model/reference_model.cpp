@@ -549,6 +549,8 @@ void ReferenceModel::output(double t, const double* y, const double* ydot, Sampl
     o.deflection_normal_m = st.wn;
     o.deflection_tangential_m = st.wt;
     o.angular_deviation_rad = st.phi;
+    // The bending DOFs are (v, dv/dx) per node and plane (camshaft_fe.h): the slopes follow.
+    o.bending_slope_rad = el.cos_a * q[st.yq + 1] + el.sin_a * q[st.zq + 1];
   }
 }
 

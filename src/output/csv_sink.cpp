@@ -13,7 +13,7 @@ const std::vector<std::string>& csv_element_columns() {
       "entraining_velocity_m_s", "contact_offset_m", "pushrod_force_N",
       "spring_force_N",      "seat_force_N",        "valve_disp_m",
       "valve_vel_m_s",       "valve_accel_mps2",    "deflection_normal_m",
-      "deflection_tangential_m", "angular_deviation_rad"};
+      "deflection_tangential_m", "angular_deviation_rad", "bending_slope_rad"};
   return columns;
 }
 
@@ -24,8 +24,8 @@ void put_values(std::FILE* f, const model::ElementSample& e) {
                       e.entraining_velocity_m_s, e.contact_offset_m, e.pushrod_force_N,
                       e.spring_force_N,      e.seat_force_N,        e.valve_disp_m,
                       e.valve_vel_m_s,       e.valve_accel_mps2,    e.deflection_normal_m,
-                      e.deflection_tangential_m, e.angular_deviation_rad};
-  static_assert(sizeof v / sizeof v[0] == 17, "one value per column");
+                      e.deflection_tangential_m, e.angular_deviation_rad, e.bending_slope_rad};
+  static_assert(sizeof v / sizeof v[0] == 18, "one value per column");
   for (const double x : v) std::fprintf(f, ",%.9g", x);
 }
 }  // namespace

@@ -22,7 +22,7 @@ ELEMENT_COLUMNS = ["lift_kin_m", "tappet_disp_m", "normal_force_N", "friction_fo
                    "cam_torque_Nm", "film_thickness_m", "entraining_velocity_m_s",
                    "contact_offset_m", "pushrod_force_N", "spring_force_N", "seat_force_N",
                    "valve_disp_m", "valve_vel_m_s", "valve_accel_mps2", "deflection_normal_m",
-                   "deflection_tangential_m", "angular_deviation_rad"]
+                   "deflection_tangential_m", "angular_deviation_rad", "bending_slope_rad"]
 
 
 def read_csv(path):

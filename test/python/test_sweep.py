@@ -7,6 +7,8 @@ import json
 import shlex
 import subprocess
 
+import pytest
+
 from conftest import CONFIG, SOURCE_DIR, run_valvetrain
 
 
@@ -36,6 +38,31 @@ def test_a_sweep_over_the_lift_off_speed(tmp_path):
     subprocess.run(["/usr/bin/python3", str(SOURCE_DIR / "scripts" / "sweep_report.py"), str(out), "--no-plots"],
                    check=True, capture_output=True, timeout=300)
     assert (out / "sweep.json").read_text() == before
+
+
+def test_the_lubrication_margin_is_tilt_across_the_lobe_over_the_thinnest_film(tmp_path):
+    import numpy as np
+    out = tmp_path / "sweep"
+    p = run_valvetrain("sweep", CONFIG, "--cam-rpm", "1000:1000:1", "--active", "In.2", "--out", out, "--no-plots",
+                       "--lubrication-limit", "1e9")
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "sweep.json").read_text())
+    m = s["elements"]["In.2"][0]
+    lines = [l for l in next((out / "points").glob("*.csv")).read_text().splitlines() if not l.startswith("#")]
+    head = lines[0].split(",")
+    data = np.genfromtxt(lines[1:], delimiter=",")
+    t = data[:, 0]
+    k = t > t[-1] - 0.06
+    slope = data[k, head.index("In.2.bending_slope_rad")]
+    film = data[k, head.index("In.2.film_thickness_m")]
+    width = 0.016  # config cam_defaults.width_m
+    assert m["peak_tilt_across_lobe_m"] == pytest.approx(np.abs(slope).max() * width, rel=1e-9)
+    assert m["tilt_over_min_film"] == pytest.approx(np.abs(slope).max() * width / np.nanmin(film), rel=1e-9)
+    assert not m["lubrication_flag"] and s["summary"]["In.2"]["lubrication_flag_at_cam_rpm"] == []
+    # At the default limit (1: the tilt as thick as the film) it is flagged: the film at the
+    # entrainment reversal is nanometres, the tilt micrometres (README, "Speed sweeps").
+    p = run_valvetrain("sweep", CONFIG, "--cam-rpm", "1000:1000:1", "--active", "In.2", "--out", out, "--no-plots")
+    assert json.loads((out / "sweep.json").read_text())["summary"]["In.2"]["lubrication_flag_at_cam_rpm"] == [1000]
 
 
 def test_commands_only_writes_the_points_to_run_elsewhere(tmp_path):

@@ -27,6 +27,9 @@ struct ElementSample {
   double deflection_normal_m = 0.0;      ///< camshaft bending at this cam, along the tappet axis
   double deflection_tangential_m = 0.0;  ///< ... across it in the cross-section
   double angular_deviation_rad = 0.0;    ///< shaft angle at this cam minus the input angle
+  /// Slope of the bending line at this cam along the tappet axis, d(deflection_normal)/dx: it
+  /// tilts the line contact across the lobe's width (the lubrication margin of `sweep`).
+  double bending_slope_rad = 0.0;
 };
 
 struct Sample {
