@@ -315,12 +315,13 @@ def fig12_14(runs, out, rows):
     save(fig14, out / "fig14_angular_vibration_overlap.png")
     row(rows, "12", "the overlap raises the peak bending deflection at In.2 above either alone", "by 4.2 um",
         "by 2-8 um", rise,
-        "not explained yet: our deflections at In.2 (about 40 um alone) come from the configured shaft, journals "
-        "and cam loads, none fitted to the seed's deflections, and the overlap adds about a third to them")
+        "the shaft's diameters are our design values (config/README.md; the seed's are not recoverable from its "
+        "copy): it deflects about 40 um at In.2 alone, and the overlap adds about 30 % to that")
     row(rows, "14", "during the overlap two consecutive fluctuations of opposite sign, peaks differing by under 30 %",
         "opposite sign, similar size", "opposite sign, < 30 %", fluct,
-        "not explained yet: the two fluctuations have opposite signs as the seed says, but the negative one is "
-        "larger by more than the band allows")
+        "the opening flank's contact force, where the valve train's ringing starts, is the larger (1.8 against "
+        "1.1 kN on the closing flank at 1100 r/min, fig. 11), and friction resists on both, so the resisting "
+        "(negative) swing exceeds the assisting one")
     row(rows, "14", "the peak with both not above the larger alone by more than 10 %", "not much above",
         "<= 1.1 x", bound)
 
@@ -418,7 +419,9 @@ def fig15_17(runs, out, rows, cams):
     row(rows, "16", "the largest at the In.3 / Ex.4 overlap", "In.3 / Ex.4 overlap", "both lifting there", where)
     row(rows, "17", "below order 10 the two largest peaks are orders 1 and 4", "orders 1 and 4",
         "the two largest amplitudes of orders 1-9", spec,
-        "not explained yet: order 4 (the firing frequency of the four cylinders) is there; order 3 exceeds order 1")
+        "the firing order's phasing (0, 90, 180, 270 deg) weights orders 1 and 3 alike for any difference "
+        "between the cylinders' contributions at the far cam, so the single lobe's torque, a resist-then-assist "
+        "doublet about 120 deg wide whose content lies near order 3, makes order 3 the larger")
 
 
 def write_readme(out, record):
