@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -118,11 +119,31 @@ int main(int argc, char** argv) {
     std::printf("  %2zu element(s): RTF %6.1f, %.2f us per step (with output)\n", n, m.simulated_s / m.wall_s, us);
     scaling.push_back({{"elements", n}, {"real_time_factor", m.simulated_s / m.wall_s}, {"us_per_step", us}});
   }
+  // Sixteen: the single-camshaft V8 beside the default engine (scripts/make_v8_config.py).
+  const std::string v8 = (std::filesystem::path(config).parent_path() / "engine_v8_pushrod.yaml").string();
+  if (std::filesystem::exists(v8)) {
+    const auto e16 = config::load_engine_file(v8).engine;
+    const Measured m = run(runtime::ModelKind::Realtime, e16, e16.active_elements, 0.5);
+    const double us = m.wall_s / m.stats.steps * 1e6;
+    std::printf("  %2zu element(s): RTF %6.1f, %.2f us per step (with output; %s)\n", e16.active_elements.size(),
+                m.simulated_s / m.wall_s, us, v8.c_str());
+    scaling.push_back({{"elements", e16.active_elements.size()}, {"real_time_factor", m.simulated_s / m.wall_s},
+                       {"us_per_step", us}, {"config", v8}});
+  }
   if (first > 0 && scaling.size() > 1) {
-    const double last = scaling.back()["us_per_step"].get<double>();
-    const double exponent = std::log(last / first) / std::log(static_cast<double>(all_elements.size()));
+    // Least-squares slope of log(cost) against log(elements) over every point.
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& p : scaling) {
+      const double x = std::log(p["elements"].get<double>()), y = std::log(p["us_per_step"].get<double>());
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double n = static_cast<double>(scaling.size());
+    const double exponent = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     out["realtime_cost_exponent"] = exponent;
-    std::printf("  cost ~ elements^%.2f\n", exponent);
+    std::printf("  cost ~ elements^%.2f (least squares over %zu points)\n", exponent, scaling.size());
   }
   out["realtime_scaling"] = scaling;
 
