@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test bench can-code reproduce study clean
+.PHONY: all deps build demo test test-asan bench can-code reproduce study clean
 
 all: build
 
@@ -17,7 +17,7 @@ deps:
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON \
-	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DVT_PYTHON=$(CURDIR)/.venv/bin/python > $(BUILD).configure.log 2>&1 \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DVT_PYTHON=$(CURDIR)/.venv/bin/python $(CMAKE_EXTRA) > $(BUILD).configure.log 2>&1 \
 	  || { cat $(BUILD).configure.log; exit 1; }
 	@cmake --build $(BUILD) -j$(JOBS) -- --no-print-directory
 
@@ -52,6 +52,15 @@ test: build
 	  echo "catkin_test_results: exit $$rc"; \
 	  /usr/bin/python3 scripts/test_summary.py $(BUILD)/test_results $(EXPECTED_RESULTS); rc2=$$?; \
 	  exit $$(( rc != 0 || rc2 != 0 ))
+
+# The whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer, in build-asan/
+# (leak reports off: ROS's own libraries keep singletons to exit; the VM test is skipped, its
+# initramfs has no sanitizer runtime).
+ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+test-asan:
+	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 VT_SKIP_VM=1 \
+	  $(MAKE) --no-print-directory test BUILD=build-asan \
+	  CMAKE_EXTRA='-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_C_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"'
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
 # The seed paper's figures and claims with computed verdicts, into docs/reproduction (commit it).

@@ -20,10 +20,16 @@ namespace {
 std::atomic<bool> g_window{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
+// AddressSanitizer owns malloc: no interposer there, and the tests that count skip.
+#if defined(__SANITIZE_ADDRESS__)
+#define VT_COUNTS_MALLOC 0
+#else
+#define VT_COUNTS_MALLOC 1
 extern "C" void* malloc(std::size_t size) {
   if (g_window.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
 }
+#endif
 
 using namespace valvetrain_hil;
 using namespace valvetrain_hil::runtime;
@@ -177,6 +183,7 @@ TEST(PacedSimulation, FastModeDeliversEverySampleInOrder) {
 }
 
 TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
+  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   PacedOptions o;
   o.mode = RunMode::Realtime;
   o.speed_ramp_rad_s2 = 200.0;
@@ -281,6 +288,7 @@ TEST(PacedSimulation, AReloadTakesOverWhereTheRunningModelStandsAndABadOneIsRefu
 }
 
 TEST(PacedSimulation, TheReferenceModelsAllocationsAreCountedAndReported) {
+  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   // What SUNDIALS and KLU allocate inside the reference model's steps on the loop's thread: a
   // figure to report, not a promise (the reference model is for fast mode and studies).
   PacedOptions o;

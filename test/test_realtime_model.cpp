@@ -23,10 +23,16 @@ namespace {
 thread_local bool g_counting = false;
 thread_local long g_allocations = 0;
 }  // namespace
+// AddressSanitizer owns malloc: no interposer there, and the tests that count skip.
+#if defined(__SANITIZE_ADDRESS__)
+#define VT_COUNTS_MALLOC 0
+#else
+#define VT_COUNTS_MALLOC 1
 extern "C" void* malloc(std::size_t size) {
   if (g_counting) ++g_allocations;
   return __libc_malloc(size);
 }
+#endif
 
 using namespace valvetrain_hil;
 using namespace valvetrain_hil::model;
@@ -150,6 +156,7 @@ TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {
 }
 
 TEST(RealtimeModel, AStepAllocatesNothing) {
+  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   RealtimeModel m(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30));
   Sample s;
   m.step(m.step_s());

@@ -27,7 +27,7 @@ cantools = pytest.importorskip("cantools")
 
 VM_DIR = pathlib.Path(os.environ.get("VT_VM_DIR", SOURCE_DIR / "build" / "vm"))
 # One element at the default 4 kHz cut-off (the emulated CPU runs it at 0.6-0.9 times real
-# time; the cut-offs that would be cheaper are unstable on eight elements, README).
+# time).
 CUTOFF_HZ = 4000
 BENCH_PERIOD_S = 0.005
 
@@ -71,6 +71,8 @@ def bench_speed_log(db):
 
 @pytest.fixture(scope="module")
 def vm(tmp_path_factory):
+    if os.environ.get("VT_SKIP_VM") == "1":
+        pytest.skip("VT_SKIP_VM=1 (make test-asan: the initramfs has no sanitizer runtime)")
     if not shutil.which("qemu-system-x86_64"):
         unavailable("qemu-system-x86_64 is not installed (make deps installs qemu-system-x86)")
     if not pathlib.Path(VALVETRAIN).exists():

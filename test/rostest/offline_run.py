@@ -8,11 +8,21 @@ import tempfile
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
+def valvetrain():
+    """The tool of the build under test: the devel space rostest runs in (CMAKE_PREFIX_PATH's
+    first entry), not a fixed build directory (make test-asan builds in build-asan/)."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
+        tool = os.path.join(prefix, "bin", "valvetrain")
+        if prefix and os.path.exists(tool):
+            return tool
+    return os.path.join(SOURCE, "build/devel/bin/valvetrain")
+
+
 def normal_forces(active, duration_s, rpm=700):
     """{sample index: [normal force of each active element]} at 20 kHz."""
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "run.csv")
-        subprocess.run([os.path.join(SOURCE, "build/devel/bin/valvetrain"), "simulate",
+        subprocess.run([valvetrain(), "simulate",
                         os.path.join(SOURCE, "config/engine_4cyl_diesel.yaml"), "--model", "realtime",
                         "--cam-rpm", str(rpm), "--active", ",".join(active), "--duration", str(duration_s),
                         "--out", out, "--quiet"], check=True, timeout=120)
