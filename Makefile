@@ -55,10 +55,11 @@ test: build
 
 # The whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer, in build-asan/
 # (leak reports off: ROS's own libraries keep singletons to exit; the VM test is skipped, its
-# initramfs has no sanitizer runtime).
+# initramfs has no sanitizer runtime; VT_SANITIZED=1 drops the checks that the slower
+# instrumented node keeps real-time pace).
 ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 test-asan:
-	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 VT_SKIP_VM=1 \
+	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 VT_SKIP_VM=1 VT_SANITIZED=1 \
 	  $(MAKE) --no-print-directory test BUILD=build-asan \
 	  CMAKE_EXTRA='-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_C_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"'
 
