@@ -51,9 +51,6 @@ class Run:
         self.c = {h: data[:, i] for i, h in enumerate(head)}
         self.t = self.c["time_s"]
         store = synthetic_bags.typestore()
-        for n in ("CamshaftState",):
-            store.register(synthetic_bags.get_types_from_msg(
-                (synthetic_bags.MSG_DIR / f"{n}.msg").read_text(), f"valvetrain_hil/msg/{n}"))
         t, y, z, phi = [], [], [], []
         with Reader(bag) as r:
             conns = [c for c in r.connections if c.msgtype == "valvetrain_hil/msg/CamshaftState"]
@@ -163,7 +160,6 @@ def fig7_9(runs, out, rows):
         f, p = signal.welch(x[settled], fs=20000, nperseg=min(8192, settled.sum()))
         ax9.semilogy(f, p, COLOURS[m], lw=0.7, label=f"{m} model")
         band = (f > 300) & (f < 1500)
-        i = np.argmax(np.where(band, p, 0))
         j = max(local_maxima(p[band]), key=lambda q: p[band][q])
         peak[m] = f[band][j]
         _, amp = order_amplitudes(r, x, t)

@@ -13,7 +13,7 @@ MSG_DIR = pathlib.Path(__file__).resolve().parents[2] / "msg"
 
 def typestore():
     store = get_typestore(Stores.ROS1_NOETIC)
-    for name in ("AccelerometerBatch", "CamState"):
+    for name in ("AccelerometerBatch", "CamState", "CamshaftState"):
         store.register(get_types_from_msg((MSG_DIR / f"{name}.msg").read_text(), f"valvetrain_hil/msg/{name}"))
     return store
 

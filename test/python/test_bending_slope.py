@@ -11,7 +11,6 @@ from conftest import CONFIG, run_valvetrain
 rosbags = pytest.importorskip("rosbags")
 import synthetic_bags  # noqa: E402
 from rosbags.rosbag1 import Reader  # noqa: E402
-from rosbags.typesys import get_types_from_msg  # noqa: E402
 
 
 @pytest.mark.parametrize("model", ["reference", "realtime"])
@@ -24,8 +23,6 @@ def test_the_slope_at_the_cam_is_the_bending_lines(tmp_path, model):
     data = np.genfromtxt(lines[1:], delimiter=",")
     slope = data[:, head.index("In.2.bending_slope_rad")]
     store = synthetic_bags.typestore()
-    store.register(get_types_from_msg((synthetic_bags.MSG_DIR / "CamshaftState.msg").read_text(),
-                                      "valvetrain_hil/msg/CamshaftState"))
     y = []
     with Reader(bag) as r:
         conns = [c for c in r.connections if c.msgtype == "valvetrain_hil/msg/CamshaftState"]
