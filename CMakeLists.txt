@@ -114,7 +114,7 @@ target_link_libraries(vt_output PUBLIC vt_model)
 
 # --- ROS glue: messages, bags ------------------------------------------------------------
 add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp
-  src/ros/bag_channels.cpp)
+  src/ros/bag_channels.cpp src/ros/bag_structure.cpp)
 target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(vt_ros PUBLIC vt_output vt_analysis ${catkin_LIBRARIES})
 add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
@@ -205,6 +205,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)
   target_link_libraries(test_paced_simulation vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_bag_structure test/test_bag_structure.cpp)
+  target_link_libraries(test_bag_structure vt_ros ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+  add_dependencies(test_bag_structure ${PROJECT_NAME}_generate_messages_cpp)
   catkin_add_gtest(test_run_summary test/test_run_summary.cpp)
   target_link_libraries(test_run_summary vt_analysis ${GTEST_MAIN_LIBRARIES})
   foreach(t spectrum order_tracking comparison_metrics resonance_fit)

@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test test-asan bench can-code reproduce study clean
+.PHONY: all deps build demo test test-asan fuzz-build fuzz bench can-code reproduce study clean
 
 all: build
 
@@ -38,14 +38,34 @@ EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)
   rostest-test_rostest_bench_missing_interface.xml rosunit-bench_missing_interface.xml \
   rostest-test_rostest_compare.xml rosunit-comparison_report.xml
 
-test: build
+# The libFuzzer targets (test/fuzz), with clang, ASan and UBSan, in their own tree.
+FUZZ_BUILD = build-fuzz
+fuzz-build: build
+	@cmake -S test/fuzz -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DVT_MESSAGE_INCLUDE=$(CURDIR)/$(BUILD)/devel/include -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+	  > $(FUZZ_BUILD).configure.log 2>&1 || { cat $(FUZZ_BUILD).configure.log; exit 1; }
+	@cmake --build $(FUZZ_BUILD) -j$(JOBS) -- --no-print-directory
+
+# Open-ended fuzzing from the committed corpora: FUZZ_SECONDS per target (default 600); new
+# units land in build-fuzz/corpus/<target>, findings in build-fuzz/findings.
+FUZZ_SECONDS ?= 600
+fuzz: fuzz-build
+	@for t in engine_config bag_reader can_receive; do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/findings; \
+	  echo "fuzz_$$t for $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2560 -max_len=100000 \
+	    -artifact_prefix=$(FUZZ_BUILD)/findings/ -print_final_stats=1 $(FUZZ_BUILD)/corpus/$$t test/fuzz/corpus/$$t \
+	    2>&1 | grep -E '^(Done|stat::|==|SUMMARY|artifact)' || exit 1; \
+	done
+
+test: build fuzz-build
 	@rm -rf $(BUILD)/test_results
 	@cmake --build $(BUILD) --target tests -j$(JOBS) -- --no-print-directory
 	@# catkin caches the test environment at configure time, before the first build made the
 	@# devel space's Python messages: configure again so rostest's Python nodes can import them.
 	@cmake $(BUILD) > /dev/null
 	@echo "running tests (log: $(BUILD)/run_tests.log)"
-	@$(SETUP) && cmake --build $(BUILD) --target run_tests \
+	@$(SETUP) && VT_FUZZ_BUILD=$(CURDIR)/$(FUZZ_BUILD) cmake --build $(BUILD) --target run_tests \
 	  -- --no-print-directory -k > $(BUILD)/run_tests.log 2>&1 || true
 	@catkin_test_results $(BUILD)/test_results > $(BUILD)/catkin_test_results.log; rc=$$?; \
 	  grep -v '^Summary' $(BUILD)/catkin_test_results.log | grep -v '^$$' || true; \
@@ -93,4 +113,4 @@ can-code: deps
 	@scripts/generate_can_code.sh
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log out
+	rm -rf $(BUILD) $(BUILD).configure.log $(FUZZ_BUILD) $(FUZZ_BUILD).configure.log out

@@ -7,7 +7,8 @@ namespace valvetrain_hil::config {
 std::string ConfigMessage::format() const {
   std::ostringstream out;
   out << file;
-  if (line > 0) out << ':' << line << ':' << column;
+  if (line > 0) out << ':' << line;
+  if (line > 0 && column > 0) out << ':' << column;
   out << ": " << (severity == Severity::Error ? "error" : "warning") << ": ";
   if (!key_path.empty()) out << key_path << ": ";
   out << text;

@@ -1,0 +1,4 @@
+# expect: 4:6: error: YAML syntax
+schema_version: 1
+engine:
+	name: a

@@ -1,0 +1,1 @@
+# expect: error: the file is empty

@@ -1,0 +1,4 @@
+# expect: 3:1: error: engin: unknown key
+schema_version: 1
+engin:
+  name: x
