@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -23,6 +24,14 @@
 namespace valvetrain_hil::cli {
 
 namespace {
+// SIGINT or SIGTERM: the run stops at the next sample and every output is finished (a complete,
+// indexed bag of what was simulated); a second signal acts as if none were caught.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int signal) {
+  g_interrupted = signal;
+  std::signal(signal, SIG_DFL);
+}
+const char* signal_name(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
 
 const char* kHelp =
     "usage: valvetrain simulate CONFIG --cam-rpm RPM --duration S --out FILE [--out FILE ...]\n"
@@ -74,6 +83,9 @@ void print_peak(const char* what, const analysis::Peak& p, double scale, const c
 }  // namespace
 
 int run_simulate(const std::vector<std::string>& argv) {
+  g_interrupted = 0;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   const Arguments args(argv,
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
@@ -159,6 +171,10 @@ int run_simulate(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "valvetrain simulate: cannot start the model: %s\n", e.what());
     return 2;
   }
+  if (g_interrupted) {
+    std::fprintf(stderr, "valvetrain simulate: %s before the run started; nothing was written\n", signal_name(g_interrupted));
+    return 128 + g_interrupted;
+  }
   const model::OutputLayout& layout = sim->layout();
 
   output::Provenance prov = output::make_provenance(layout, path, loaded.content_sha256, loaded.engine.name,
@@ -185,13 +201,17 @@ int run_simulate(const std::vector<std::string>& argv) {
   model::Sample sample;
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_report = wall0;
-  for (long long i = 0; i < n; ++i) {
+  for (long long i = 0; i < n && !g_interrupted; ++i) {
     try {
       sim->sample_at(static_cast<double>(i) / sample_rate, sample);
     } catch (const solver::SolverError& e) {
       if (tty) std::fprintf(stderr, "\n");
-      std::fprintf(stderr, "valvetrain simulate: %s (cam angle %.2f deg); nothing was written\n",
-                   e.what(), std::fmod(speed->at(e.time_s()).angle_rad, 2 * M_PI) * 180.0 / M_PI);
+      const std::string what = e.what();
+      if (what.find("cam angle") != std::string::npos)
+        std::fprintf(stderr, "valvetrain simulate: %s; nothing was written\n", what.c_str());
+      else
+        std::fprintf(stderr, "valvetrain simulate: %s (cam angle %.2f deg); nothing was written\n", what.c_str(),
+                     std::fmod(speed->at(e.time_s()).angle_rad, 2 * M_PI) * 180.0 / M_PI);
       return 2;
     }
     for (auto& s : sinks) s->write(sample);
@@ -206,6 +226,14 @@ int run_simulate(const std::vector<std::string>& argv) {
     }
   }
   for (auto& s : sinks) s->finish();
+  if (const int sig = g_interrupted) {
+    if (tty) std::fprintf(stderr, "\r%60s\r", "");
+    std::fprintf(stderr, "valvetrain simulate: %s at model time %.6f s of %.6g s; the outputs are complete up to there:",
+                 signal_name(sig), summary.duration_s(), *duration);
+    for (const auto& o : outs) std::fprintf(stderr, " %s", o.c_str());
+    std::fprintf(stderr, "\n");
+    return 128 + sig;
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (tty) std::fprintf(stderr, "\r%60s\r", "");
   if (quiet) return 0;

@@ -532,6 +532,17 @@ bool RealtimeModel::step(double h) {
   seat_contacts();
   ++steps_;
   if (!std::isfinite(check)) {
+    // Where it started, as far as it can be told: an element's contact (its force, film,
+    // friction: a bad input such as the oil temperature enters there), then its modes, then the shaft.
+    for (const auto& el : elements_)
+      if (!std::isfinite(el.forces.contact_N[0]) || !std::isfinite(el.film) || !std::isfinite(el.lub.friction_force) ||
+          !std::isfinite(el.lub.cam_torque)) {
+        char what[200];
+        std::snprintf(what, sizeof what, "cam-tappet contact (normal force %g N, film %g m, friction %g N)",
+                      el.forces.contact_N[0], el.film, el.lub.friction_force);
+        failure_ = "non-finite " + std::string(what) + " of " + el.name + " at t = " + std::to_string(t_) + " s";
+        return false;
+      }
     for (const auto& el : elements_)
       for (int i = 0; i < el.model->modes(); ++i)
         if (!std::isfinite(a_[static_cast<std::size_t>(el.offset + i)])) {

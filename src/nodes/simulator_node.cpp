@@ -305,7 +305,7 @@ class SimulatorNode {
   }
   bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) {
     r.success = loop_->reset();
-    r.message = r.success ? "model reset to its quasi-static start at the present model time" : "this model cannot reset";
+    r.message = r.success ? "model reset to its quasi-static start at the present model time and angle, at the commanded speed" : "this model cannot reset";
     return true;
   }
   bool on_pause(std_srvs::SetBool::Request& q, std_srvs::SetBool::Response& r) {

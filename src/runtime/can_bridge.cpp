@@ -57,6 +57,8 @@ void CanBridge::send(const can::CanFrame& f, Priority p) {
 }
 
 void CanBridge::receive(double now_s) {
+  if (std::isnan(last_status_wall_s_)) last_status_wall_s_ = now_s;
+  now_s_ = now_s;
   can::CanFrame f;
   while (bus_.receive(f)) {
     ++counts_.received;
@@ -90,6 +92,10 @@ void CanBridge::receive(double now_s) {
     last_bench_state_ = st;
   }
   can_degraded_ = st == BenchSpeedInput::State::Lost || bus_state_ == can::BusState::BusOff;
+  // No samples (paused, held on a solver error, stalled): the status frame goes on by the wall
+  // clock (at least every 1.5 periods), so the bus still hears that the simulator is alive and
+  // why it is not running.
+  if (now_s - last_status_wall_s_ > 1.5 / options_.profile.rates.status_hz) send_status();
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_.counts = counts_;
   snapshot_.bench = bench_.counts();
@@ -132,6 +138,23 @@ void CanBridge::poll(double now_s) {
   }
 }
 
+void CanBridge::send_status() {
+  const PacedStatus st = loop_.status();
+  CanStatus cs;
+  cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
+  cs.degraded = st.degraded || can_degraded_;
+  // The DBC's value table: 4 bench_speed_lost, 5 can_bus; the loop's own reasons below.
+  cs.degraded_reason = bus_state_ == can::BusState::BusOff ? 5
+                       : can_degraded_                      ? 4
+                                                            : static_cast<std::uint8_t>(st.degraded_reason);
+  cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
+  cs.deadline_misses = st.deadline_misses;
+  cs.solver_errors = st.solver_errors;
+  cs.ring_drops = st.ring_drops;
+  send(encoder_.status(cs), kSafety);
+  last_status_wall_s_ = now_s_;
+}
+
 void CanBridge::on_sample(const StampedSample& slot) {
   const model::Sample& s = slot.sample;
   const std::uint64_t i = slot.index;
@@ -145,21 +168,7 @@ void CanBridge::on_sample(const StampedSample& slot) {
   }
   if (i % static_cast<std::uint64_t>(cadence_.contact) == 0)
     for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
-  if (i % static_cast<std::uint64_t>(cadence_.status) == 0) {
-    const PacedStatus st = loop_.status();
-    CanStatus cs;
-    cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
-    cs.degraded = st.degraded || can_degraded_;
-    // The DBC's value table: 4 bench_speed_lost, 5 can_bus; the loop's own reasons below.
-    cs.degraded_reason = bus_state_ == can::BusState::BusOff ? 5
-                         : can_degraded_                      ? 4
-                                                              : static_cast<std::uint8_t>(st.degraded_reason);
-    cs.speed_source = static_cast<std::uint8_t>(st.speed_source);
-    cs.deadline_misses = st.deadline_misses;
-    cs.solver_errors = st.solver_errors;
-    cs.ring_drops = st.ring_drops;
-    send(encoder_.status(cs), kSafety);
-  }
+  if (i % static_cast<std::uint64_t>(cadence_.status) == 0) send_status();
   for (std::size_t k = 0; k < s.elements.size(); ++k) {
     double a = 0.0;
     can::CanFrame f;

@@ -135,7 +135,15 @@ std::string PacedSimulation::replace(std::unique_ptr<Simulation> next) {
 
 bool PacedSimulation::reset() {
   bool ok = false;
-  with_parked([&](Simulation& s) { ok = s.reset(); });  // the loop clears a solver error as it resumes
+  // A new quasi-static start at the present model time and angle, at the speed in command (not
+  // the ramp's present value: a run that failed at a speed would only fail again ramping down
+  // from it). The loop clears a solver error as it resumes.
+  with_parked([&](Simulation& s) {
+    model::DriveState drive;
+    drive.angle_rad = last_angle_rad_;
+    drive.speed_rad_s = speed_.current().speed_rad_s;
+    ok = s.restart(static_cast<double>(next_index_ - 1) / options_.sample_rate_hz, drive) || s.reset();
+  });
   return ok;
 }
 

@@ -15,6 +15,7 @@
 #include "valvetrain_hil/runtime/paced_simulation.h"
 #include "valvetrain_hil/runtime/safe_torque.h"
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -97,6 +98,8 @@ class CanBridge {
   bool can_degraded_ = false;
   can::BusState bus_state_ = can::BusState::Active;
   void on_error_frame(const can::CanFrame& f);
+  void send_status();  ///< from the loop's status, now
+  double now_s_ = 0.0, last_status_wall_s_ = NAN;  // poll()'s clock
   mutable std::mutex snapshot_mutex_;
   Snapshot snapshot_;
   BenchSpeedInput::State last_bench_state_ = BenchSpeedInput::State::NeverSeen;
