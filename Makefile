@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test test-asan fuzz-build fuzz bench can-code reproduce study clean
+.PHONY: all deps build demo test test-asan fuzz-build fuzz tsan-build soak bench can-code reproduce study clean
 
 all: build
 
@@ -58,14 +58,21 @@ fuzz: fuzz-build
 	    2>&1 | grep -E '^(Done|stat::|==|SUMMARY|artifact)' || exit 1; \
 	done
 
-test: build fuzz-build
+# ThreadSanitizer on the RT hand-off (test/tsan), against the main build's model libraries.
+TSAN_BUILD = build-tsan
+tsan-build: build
+	@cmake -S test/tsan -B $(TSAN_BUILD) -DVT_MAIN_LIB=$(CURDIR)/$(BUILD)/devel/lib > $(TSAN_BUILD).configure.log 2>&1 \
+	  || { cat $(TSAN_BUILD).configure.log; exit 1; }
+	@cmake --build $(TSAN_BUILD) -j$(JOBS) -- --no-print-directory
+
+test: build fuzz-build tsan-build
 	@rm -rf $(BUILD)/test_results
 	@cmake --build $(BUILD) --target tests -j$(JOBS) -- --no-print-directory
 	@# catkin caches the test environment at configure time, before the first build made the
 	@# devel space's Python messages: configure again so rostest's Python nodes can import them.
 	@cmake $(BUILD) > /dev/null
 	@echo "running tests (log: $(BUILD)/run_tests.log)"
-	@$(SETUP) && VT_FUZZ_BUILD=$(CURDIR)/$(FUZZ_BUILD) cmake --build $(BUILD) --target run_tests \
+	@$(SETUP) && VT_FUZZ_BUILD=$(CURDIR)/$(FUZZ_BUILD) VT_TSAN_BUILD=$(CURDIR)/$(TSAN_BUILD) cmake --build $(BUILD) --target run_tests \
 	  -- --no-print-directory -k > $(BUILD)/run_tests.log 2>&1 || true
 	@catkin_test_results $(BUILD)/test_results > $(BUILD)/catkin_test_results.log; rc=$$?; \
 	  grep -v '^Summary' $(BUILD)/catkin_test_results.log | grep -v '^$$' || true; \
@@ -82,6 +89,15 @@ test-asan:
 	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 VT_SKIP_VM=1 VT_SANITIZED=1 \
 	  $(MAKE) --no-print-directory test BUILD=build-asan \
 	  CMAKE_EXTRA='-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_C_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"'
+
+# The node in realtime mode for SOAK_MINUTES (default 10) with CAN in memory and record.launch,
+# then `valvetrain run` in the CAN VM for SOAK_VM_SECONDS: memory, lost samples, counters
+# (scripts/soak.py; figures in out/soak/soak.json and the README's "Reliability").
+SOAK_MINUTES ?= 10
+SOAK_VM_SECONDS ?= 60
+soak: build
+	@$(SETUP) && .venv/bin/python scripts/soak.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml out/soak \
+	  --minutes $(SOAK_MINUTES) --vm-seconds $(SOAK_VM_SECONDS)
 
 # Speed, measured side by side in one run (never asserted in a test). Writes bench/results.json.
 # The seed paper's figures and claims with computed verdicts, into docs/reproduction (commit it).
@@ -113,4 +129,4 @@ can-code: deps
 	@scripts/generate_can_code.sh
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log $(FUZZ_BUILD) $(FUZZ_BUILD).configure.log out
+	rm -rf $(BUILD) $(BUILD).configure.log $(FUZZ_BUILD) $(FUZZ_BUILD).configure.log $(TSAN_BUILD) $(TSAN_BUILD).configure.log out

@@ -8,7 +8,7 @@
      An interface that is missing or down is reported (status can_state, /diagnostics) and
      retried every 2 s; the ROS outputs go on. README, "CAN interface". -->
 <launch>
-  <arg name="can_interface" default="can0" doc="SocketCAN interface"/>
+  <arg name="can_interface" default="can0" doc="SocketCAN interface, or memory (a bus in memory the node drains itself: make soak)"/>
   <arg name="bitrate_profile" default="fd" doc="fd (1 / 5 Mbit/s) or classic (500 kbit/s); the interface is configured with ip link (above)"/>
   <arg name="motor_per_cam" default="2.0" doc="bench motor speed / cam speed (2 when the motor drives the crank)"/>
   <arg name="bench_speed_timeout_s" default="0.05" doc="bench speed watchdog"/>

@@ -18,6 +18,7 @@ string can_interface           # empty: no CAN
 bool can_degraded              # CAN outputs not to be trusted: the interface is unavailable or the bench speed is lost
 string can_state               # off, open, unavailable: <reason>, bench speed lost
 uint64 can_frames_sent
+uint64 can_frames_taken        # can/interface "memory": frames its far end has taken (make soak)
 uint64 can_backpressure        # sends refused by a full transmit queue (counted, not fatal)
 uint64 can_bad_frames          # bench frames with a bad CRC, counter or length (ignored)
 uint64 ring_drops              # samples the publisher thread could not take in time

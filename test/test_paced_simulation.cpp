@@ -21,7 +21,7 @@ std::atomic<bool> g_window{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
 // AddressSanitizer owns malloc: no interposer there, and the tests that count skip.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define VT_COUNTS_MALLOC 0
 #else
 #define VT_COUNTS_MALLOC 1
@@ -183,7 +183,7 @@ TEST(PacedSimulation, FastModeDeliversEverySampleInOrder) {
 }
 
 TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
-  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
+  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "the sanitizer owns malloc: nothing to count";
   PacedOptions o;
   o.mode = RunMode::Realtime;
   o.speed_ramp_rad_s2 = 200.0;
@@ -288,7 +288,7 @@ TEST(PacedSimulation, AReloadTakesOverWhereTheRunningModelStandsAndABadOneIsRefu
 }
 
 TEST(PacedSimulation, TheReferenceModelsAllocationsAreCountedAndReported) {
-  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
+  if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "the sanitizer owns malloc: nothing to count";
   // What SUNDIALS and KLU allocate inside the reference model's steps on the loop's thread: a
   // figure to report, not a promise (the reference model is for fast mode and studies).
   PacedOptions o;

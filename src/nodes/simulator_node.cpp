@@ -11,6 +11,7 @@
 #include "valvetrain_hil/ros/message_conversion.h"
 #include "valvetrain_hil/ros/message_stream.h"
 #include "valvetrain_hil/ros/topics.h"
+#include "valvetrain_hil/can/in_memory_bus.h"
 #include "valvetrain_hil/can/socketcan_bus.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
 #include "valvetrain_hil/runtime/clocks.h"
@@ -237,6 +238,16 @@ class SimulatorNode {
   /// Opens the CAN interface; on failure the ROS side runs on and CAN is flagged degraded with
   /// the reason (retried by the status timer every 2 s, so a bus that appears is picked up).
   void open_can() {
+    if (can_interface_ == "memory") {
+      // A bus in memory whose far end this node drains itself (the status timer): the CAN side
+      // on a host without kernel CAN (make soak); what the far end took is can_frames_taken.
+      memory_bus_ = std::make_unique<can::InMemoryBus>();
+      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, memory_bus_->a(), can_options_);
+      bridge_ready_.store(true, std::memory_order_release);
+      can_state_ = "open";
+      ROS_INFO("CAN: in memory (frames of config/valvetrain_hil.dbc, taken by the node itself)");
+      return;
+    }
     try {
       can::SocketCanOptions co;
       co.receive_ids = {0x200, 0x201};  // bench_speed, bench_command (config/valvetrain_hil.dbc)
@@ -347,6 +358,11 @@ class SimulatorNode {
     m.can_degraded = !can_interface_.empty() && !bridge_ready_.load();
     if (bridge_ready_.load()) {
       const auto snap = bridge_->snapshot();
+      if (memory_bus_) {  // after the snapshot: every frame it counts as sent is taken by now
+        can::CanFrame f;
+        while (memory_bus_->b().receive(f)) ++memory_frames_taken_;
+        m.can_frames_taken = memory_frames_taken_;
+      }
       m.can_degraded = snap.degraded;
       if (snap.degraded)
         m.can_state = snap.bus_state == can::BusState::BusOff ? "bus-off" : "bench speed lost";
@@ -424,6 +440,8 @@ class SimulatorNode {
   std::string can_interface_, can_state_ = "off";
   runtime::CanBridgeOptions can_options_;
   std::unique_ptr<can::SocketCanBus> bus_;
+  std::unique_ptr<can::InMemoryBus> memory_bus_;
+  std::uint64_t memory_frames_taken_ = 0;
   std::unique_ptr<runtime::CanBridge> bridge_;
   std::atomic<bool> bridge_ready_{false};
   int since_receive_ = 0, can_retry_ticks_ = 0;

@@ -21,7 +21,9 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag sensor_msgs std_msgs)
 find_package(FFTW3 QUIET)
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 
-file(GLOB MODEL_SOURCES ${ROOT}/src/model/*.cpp)
+# What the loader and the comparison need of the model (the dynamics are not on these paths).
+set(MODEL_SOURCES ${ROOT}/src/model/cam_profile.cpp ${ROOT}/src/model/periodic_smoothing_spline.cpp
+  ${ROOT}/src/model/phasing.cpp ${ROOT}/src/model/names.cpp)
 file(GLOB CONFIG_SOURCES ${ROOT}/src/config/*.cpp)
 file(GLOB ANALYSIS_SOURCES ${ROOT}/src/analysis/*.cpp)
 add_library(fuzz_core STATIC ${MODEL_SOURCES} ${CONFIG_SOURCES} ${ANALYSIS_SOURCES})
@@ -32,9 +34,9 @@ target_link_libraries(fuzz_core PUBLIC Eigen3::Eigen yaml-cpp OpenSSL::Crypto ${
 add_library(fuzz_can STATIC ${ROOT}/src/runtime/can_bridge.cpp ${ROOT}/src/runtime/can_frames.cpp
   ${ROOT}/src/runtime/can_profile.cpp ${ROOT}/src/runtime/paced_simulation.cpp
   ${ROOT}/src/runtime/realtime_setup.cpp ${ROOT}/src/can/in_memory_bus.cpp
-  ${ROOT}/src/can/generated/valvetrain_hil.c ${ROOT}/src/model/names.cpp)
+  ${ROOT}/src/can/generated/valvetrain_hil.c)
 target_include_directories(fuzz_can PUBLIC ${ROOT}/include ${ROOT}/src/can/generated)
-target_link_libraries(fuzz_can PUBLIC Eigen3::Eigen pthread)
+target_link_libraries(fuzz_can PUBLIC fuzz_core pthread)
 
 add_executable(fuzz_engine_config fuzz_engine_config.cpp)
 target_link_libraries(fuzz_engine_config fuzz_core)

@@ -8,20 +8,18 @@ back-pressure from a tbf qdisc; the interface taken down and up, removed and re-
 
 Where qemu or the kernel package is not to be had the module is skipped, saying why, except
 with CI=true, where that is a failure."""
-import base64
-import io
 import os
 import pathlib
 import re
 import shutil
 import subprocess
-import tarfile
 
 import numpy as np
 import pytest
 
 from can_check import DATA_IDS, candump_line, crc8_j1850, parse_candump, protected
 from conftest import CONFIG, SOURCE_DIR, VALVETRAIN
+import vm_boot
 
 cantools = pytest.importorskip("cantools")
 
@@ -87,29 +85,14 @@ def vm(tmp_path_factory):
     shutil.copy(SOURCE_DIR / "scripts/vm/scenario.sh", stage / "scenario" / "run.sh")
     (stage / "scenario" / "bench_speed.log").write_text(bench_speed_log(db))
     (stage / "scenario" / "cutoff_hz").write_text(f"{CUTOFF_HZ}\n")
-    scenario_cpio = subprocess.run("find . | cpio -o -H newc --quiet", shell=True, cwd=stage, capture_output=True,
-                                   check=True).stdout
-    initrd = stage / "initrd.cpio"
-    initrd.write_bytes((VM_DIR / "base.cpio").read_bytes() + scenario_cpio)
-    cmd = ["qemu-system-x86_64", "-accel", "tcg", "-cpu", "qemu64", "-smp", "2", "-m", "1024",
-           "-kernel", str(VM_DIR / "vmlinuz"), "-initrd", str(initrd),
-           "-append", "console=ttyS0 quiet panic=-1", "-nographic", "-no-reboot", "-monitor", "none",
-           "-serial", "stdio"]
-    try:
-        p = subprocess.run(cmd, capture_output=True, timeout=240)
-    except subprocess.TimeoutExpired:
-        pytest.fail("the CAN VM did not finish within 240 s")
-    serial = p.stdout.decode(errors="replace").replace("\r", "")
-    if "VM-READY" not in serial:
-        unavailable(f"the VM did not boot (qemu exit {p.returncode}): {p.stderr.decode(errors='replace')[-400:]}"
-                    f"{serial[-400:]}")
-    assert "VM-ERROR" not in serial, serial[:2000]
-    m = re.search(r"VM-RESULTS-BEGIN\n(.*?)VM-RESULTS-END", serial, re.S)
-    assert m, f"no results on the serial console:\n{serial[-2000:]}"
     out = VM_DIR / "last_results"  # kept for a look after the test (run.log: the scenario's own output)
-    shutil.rmtree(out, ignore_errors=True)
-    with tarfile.open(fileobj=io.BytesIO(base64.b64decode(m.group(1))), mode="r:gz") as tar:
-        tar.extractall(out)
+    try:
+        serial = vm_boot.boot(VM_DIR, stage, out, timeout=240)
+    except vm_boot.VmError as e:
+        if "did not boot" in str(e):
+            unavailable(str(e))
+        pytest.fail(str(e))
+    assert "VM-ERROR" not in serial, serial[:2000]
     assert re.search(r"VM-SCENARIO-RC 0", serial), (out / "run.log").read_text()[-3000:]
     return {"db": db, "out": out, "serial": serial}
 
