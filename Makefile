@@ -41,10 +41,11 @@ EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)
 # The libFuzzer targets (test/fuzz), with clang, ASan and UBSan, in their own tree.
 FUZZ_BUILD = build-fuzz
 fuzz-build: build
-	@cmake -S test/fuzz -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+	@if [ -n "$(SKIP_SANITIZER_TREES)" ]; then exit 0; fi; \
+	cmake -S test/fuzz -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
 	  -DVT_MESSAGE_INCLUDE=$(CURDIR)/$(BUILD)/devel/include -DPYTHON_EXECUTABLE=/usr/bin/python3 \
-	  > $(FUZZ_BUILD).configure.log 2>&1 || { cat $(FUZZ_BUILD).configure.log; exit 1; }
-	@cmake --build $(FUZZ_BUILD) -j$(JOBS) -- --no-print-directory
+	  > $(FUZZ_BUILD).configure.log 2>&1 || { cat $(FUZZ_BUILD).configure.log; exit 1; }; \
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) -- --no-print-directory
 
 # Open-ended fuzzing from the committed corpora: FUZZ_SECONDS per target (default 600); new
 # units land in build-fuzz/corpus/<target>, findings in build-fuzz/findings.
@@ -61,9 +62,10 @@ fuzz: fuzz-build
 # ThreadSanitizer on the RT hand-off (test/tsan), against the main build's model libraries.
 TSAN_BUILD = build-tsan
 tsan-build: build
-	@cmake -S test/tsan -B $(TSAN_BUILD) -DVT_MAIN_LIB=$(CURDIR)/$(BUILD)/devel/lib > $(TSAN_BUILD).configure.log 2>&1 \
-	  || { cat $(TSAN_BUILD).configure.log; exit 1; }
-	@cmake --build $(TSAN_BUILD) -j$(JOBS) -- --no-print-directory
+	@if [ -n "$(SKIP_SANITIZER_TREES)" ]; then exit 0; fi; \
+	cmake -S test/tsan -B $(TSAN_BUILD) -DVT_MAIN_LIB=$(CURDIR)/$(BUILD)/devel/lib > $(TSAN_BUILD).configure.log 2>&1 \
+	  || { cat $(TSAN_BUILD).configure.log; exit 1; }; \
+	cmake --build $(TSAN_BUILD) -j$(JOBS) -- --no-print-directory
 
 test: build fuzz-build tsan-build
 	@rm -rf $(BUILD)/test_results
@@ -72,7 +74,8 @@ test: build fuzz-build tsan-build
 	@# devel space's Python messages: configure again so rostest's Python nodes can import them.
 	@cmake $(BUILD) > /dev/null
 	@echo "running tests (log: $(BUILD)/run_tests.log)"
-	@$(SETUP) && VT_FUZZ_BUILD=$(CURDIR)/$(FUZZ_BUILD) VT_TSAN_BUILD=$(CURDIR)/$(TSAN_BUILD) cmake --build $(BUILD) --target run_tests \
+	@$(SETUP) && VT_FUZZ_BUILD=$(if $(SKIP_SANITIZER_TREES),,$(CURDIR)/$(FUZZ_BUILD)) \
+	  VT_TSAN_BUILD=$(if $(SKIP_SANITIZER_TREES),,$(CURDIR)/$(TSAN_BUILD)) cmake --build $(BUILD) --target run_tests \
 	  -- --no-print-directory -k > $(BUILD)/run_tests.log 2>&1 || true
 	@catkin_test_results $(BUILD)/test_results > $(BUILD)/catkin_test_results.log; rc=$$?; \
 	  grep -v '^Summary' $(BUILD)/catkin_test_results.log | grep -v '^$$' || true; \
@@ -83,11 +86,12 @@ test: build fuzz-build tsan-build
 # The whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer, in build-asan/
 # (leak reports off: ROS's own libraries keep singletons to exit; the VM test is skipped, its
 # initramfs has no sanitizer runtime; VT_SANITIZED=1 drops the checks that the slower
-# instrumented node keeps real-time pace).
+# instrumented node keeps real-time pace; the fuzzers and the ThreadSanitizer tree are
+# sanitizer builds of their own, run by `make test`, skipped here).
 ASAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 test-asan:
 	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 VT_SKIP_VM=1 VT_SANITIZED=1 \
-	  $(MAKE) --no-print-directory test BUILD=build-asan \
+	  $(MAKE) --no-print-directory test BUILD=build-asan SKIP_SANITIZER_TREES=1 \
 	  CMAKE_EXTRA='-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$(ASAN_FLAGS)" -DCMAKE_C_FLAGS="$(ASAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(ASAN_FLAGS)" -DCMAKE_SHARED_LINKER_FLAGS="$(ASAN_FLAGS)"'
 
 # The node in realtime mode for SOAK_MINUTES (default 10) with CAN in memory and record.launch,

@@ -204,3 +204,33 @@ TEST(CanBridge, ErrorFramesTellTheBusStateAndBusOffDegradesTheStatusFrame) {
     }
   EXPECT_TRUE(saw_status);
 }
+
+TEST(CanBridge, AFloodOfBadFramesIsTakenInBitesCountedAndNeverMovesTheSpeed) {
+  Rig rig;
+  rig.loop->start();
+  const double before = rig.speed.current().speed_rad_s;
+  // 20 000 frames at once: the speed frame's ID with a bad CRC, with the wrong length, and other IDs.
+  constexpr int kFlood = 20000;
+  for (int k = 0; k < kFlood; ++k) {
+    can::CanFrame f = bench_speed_frame(static_cast<std::uint8_t>(k), 3000.0, 100.0);
+    if (k % 3 == 0) f.data[0] ^= 0xA5;                 // bad CRC
+    if (k % 3 == 1) f.length = 5;                      // wrong length
+    if (k % 3 == 2) f.id = 0x300 + static_cast<std::uint32_t>(k % 64);  // not ours
+    rig.bus.b().send(f);
+  }
+  rig.bridge->receive(100.0);
+  EXPECT_EQ(rig.bridge->counts().received, CanBridge::kMaxFramesPerReceive);  // one bite
+  int calls = 1;
+  while (rig.bridge->counts().received < static_cast<std::uint64_t>(kFlood)) {
+    rig.bridge->poll(100.0);  // the samples' frames go out between bites
+    ++calls;
+  }
+  EXPECT_GE(calls, kFlood / static_cast<int>(CanBridge::kMaxFramesPerReceive));
+  const auto& bench = rig.bridge->bench_speed().counts();
+  EXPECT_EQ(bench.accepted, 0u);
+  EXPECT_EQ(bench.bad_crc, static_cast<std::uint64_t>((kFlood + 2) / 3));
+  EXPECT_EQ(bench.wrong_length, static_cast<std::uint64_t>((kFlood + 1) / 3));
+  EXPECT_EQ(rig.speed.current().speed_rad_s, before);
+  EXPECT_NE(rig.speed.current().source, SpeedSource::Can);
+  rig.loop->stop();
+}

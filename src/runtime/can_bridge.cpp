@@ -60,7 +60,9 @@ void CanBridge::receive(double now_s) {
   if (std::isnan(last_status_wall_s_)) last_status_wall_s_ = now_s;
   now_s_ = now_s;
   can::CanFrame f;
-  while (bus_.receive(f)) {
+  // In bites: a flood on the bus must not hold the consumer here (the samples it also sends
+  // would back up into the ring); what is left is taken at the next call.
+  for (std::size_t n = 0; n < kMaxFramesPerReceive && bus_.receive(f); ++n) {
     ++counts_.received;
     if (log_) log_(f, false);
     if (f.error_frame) {

@@ -48,6 +48,8 @@ class CanBridge {
   /// thread): one sample's frames, and what the bus received.
   void on_sample(const StampedSample& sample);
   void receive(double now_s);
+  /// Frames one receive() takes at most (a flood is taken in bites, the samples go on).
+  static constexpr std::size_t kMaxFramesPerReceive = 256;
 
   const Counts& counts() const { return counts_; }
   /// A consistent copy for another thread (updated at every receive()).
