@@ -24,7 +24,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES vt_model vt_config vt_solver vt_can vt_runtime vt_output vt_analysis vt_ros
+  LIBRARIES vt_model vt_sensors vt_config vt_solver vt_can vt_runtime vt_output vt_analysis vt_ros
   CATKIN_DEPENDS roscpp rosbag std_msgs std_srvs sensor_msgs rosgraph_msgs diagnostic_updater message_runtime
   DEPENDS EIGEN3 YAML_CPP)
 
@@ -53,6 +53,11 @@ target_link_libraries(vt_model PUBLIC Eigen3::Eigen)
 # The real-time model's modal loops say where reordering a sum is fine (omp simd); no OpenMP runtime.
 target_compile_options(vt_model PRIVATE -fopenmp-simd)
 
+# --- virtual sensors: a sensor's dynamics, noise, latency, range and rate on a model quantity
+add_library(vt_sensors src/sensors/sensor_filter.cpp src/sensors/virtual_sensor.cpp)
+target_include_directories(vt_sensors PUBLIC include)
+target_link_libraries(vt_sensors PUBLIC vt_model Eigen3::Eigen)
+
 # --- configuration: YAML -> parameter structs -------------------------------------------
 add_library(vt_config
   src/config/config_error.cpp
@@ -60,9 +65,10 @@ add_library(vt_config
   src/config/engine_reader.cpp
   src/config/engine_validation.cpp
   src/config/engine_loader.cpp
-  src/config/speed_profile_file.cpp)
+  src/config/speed_profile_file.cpp
+  src/config/sensor_loader.cpp)
 target_include_directories(vt_config PUBLIC include)
-target_link_libraries(vt_config PUBLIC vt_model PRIVATE yaml-cpp OpenSSL::Crypto)
+target_link_libraries(vt_config PUBLIC vt_model vt_sensors PRIVATE yaml-cpp OpenSSL::Crypto)
 
 # --- integration: SUNDIALS CVODE / ARKODE with KLU ---------------------------------------
 find_package(SUNDIALS 6 REQUIRED)
@@ -114,9 +120,9 @@ target_link_libraries(vt_output PUBLIC vt_model)
 
 # --- ROS glue: messages, bags ------------------------------------------------------------
 add_library(vt_ros src/ros/message_conversion.cpp src/ros/message_stream.cpp src/ros/bag_sink.cpp
-  src/ros/bag_channels.cpp src/ros/bag_structure.cpp)
+  src/ros/bag_channels.cpp src/ros/bag_structure.cpp src/ros/sensor_stream.cpp)
 target_include_directories(vt_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(vt_ros PUBLIC vt_output vt_analysis ${catkin_LIBRARIES})
+target_link_libraries(vt_ros PUBLIC vt_output vt_analysis vt_sensors ${catkin_LIBRARIES})
 add_dependencies(vt_ros ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- executables ---------------------------------------------------------------------------
@@ -133,7 +139,7 @@ add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
   src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/can_arguments.cpp
-  src/cli/bus_load_command.cpp src/cli/compare_command.cpp src/cli/sweep_command.cpp
+  src/cli/bus_load_command.cpp src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/sensors_command.cpp
   src/cli/simulate_on_recording.cpp)
 target_compile_definitions(valvetrain PRIVATE VT_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 target_link_libraries(valvetrain PRIVATE vt_config vt_analysis vt_runtime vt_ros)
@@ -205,6 +211,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)
   target_link_libraries(test_paced_simulation vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_virtual_sensors test/test_virtual_sensors.cpp)
+  target_link_libraries(test_virtual_sensors vt_config vt_sensors ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_virtual_sensors PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_fault_handling test/test_fault_handling.cpp)
   target_link_libraries(test_fault_handling vt_config vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_fault_handling PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")

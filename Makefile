@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test test-asan fuzz-build fuzz tsan-build soak bench can-code reproduce study clean
+.PHONY: all deps build demo test test-asan fuzz-build fuzz tsan-build soak sensor-plots bench can-code reproduce study clean
 
 all: build
 
@@ -127,6 +127,11 @@ bench: build
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_rt_node config/engine_4cyl_diesel.yaml bench/results.json 60
 	@echo "the comparison on an hour of a 20 kHz channel against merely reading it (rosbag C++ API):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_compare $(VALVETRAIN) bench/results.json $(BUILD)/bench_compare
+
+# The default virtual sensors' frequency responses, into docs/virtual_sensors (commit them).
+sensor-plots: build
+	@$(VALVETRAIN) sensors config/virtual_sensors.yaml --config config/engine_4cyl_diesel.yaml --response $(BUILD)/sensor_response
+	@/usr/bin/python3 scripts/plot_sensor_response.py $(BUILD)/sensor_response docs/virtual_sensors
 
 # The frames' C code from config/valvetrain_hil.dbc (commit the result).
 can-code: deps

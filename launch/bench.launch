@@ -18,11 +18,13 @@
   <arg name="ns" default="/valvetrain"/>
   <arg name="mode" default="realtime"/>
   <arg name="cam_speed_rad_s" default="73.30"/>
+  <arg name="state_rate" default="1000" doc="state topics and accelerometer batches [Hz] (250 for long recordings: README, Reliability)"/>
   <include file="$(find valvetrain_hil)/launch/sim.launch">
     <arg name="config" value="$(arg config)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="cam_speed_rad_s" value="$(arg cam_speed_rad_s)"/>
+    <arg name="state_rate" value="$(arg state_rate)"/>
   </include>
   <group ns="$(arg ns)">
     <param name="simulator/can/interface" value="$(arg can_interface)"/>

@@ -12,6 +12,7 @@
   <arg name="sample_rate" default="20000" doc="internal sample grid and accelerometer rate [Hz]"/>
   <arg name="state_rate" default="1000" doc="state topics and accelerometer batches [Hz]; divides sample_rate"/>
   <arg name="active" default="" doc="elements to drive, e.g. In.2,Ex.2 (default: the config's)"/>
+  <arg name="sensors" default="" doc="virtual sensors file, e.g. $(find valvetrain_hil)/config/virtual_sensors.yaml (topics sensors/NAME, sensors/NAME/raw)"/>
   <arg name="speed_ramp_rad_s2" default="50" doc="ramp limit of live speed changes [rad/s^2]"/>
   <arg name="fifo_priority" default="0" doc="SCHED_FIFO priority of the loop thread (0: leave it)"/>
   <arg name="cpu" default="-1" doc="pin the loop thread to this CPU (-1: leave it)"/>
@@ -27,6 +28,7 @@
       <param name="sample_rate" value="$(arg sample_rate)"/>
       <param name="state_rate" value="$(arg state_rate)"/>
       <param name="active" value="$(arg active)"/>
+      <param name="sensors_file" value="$(arg sensors)"/>
       <param name="speed_ramp_rad_s2" value="$(arg speed_ramp_rad_s2)"/>
       <param name="realtime/fifo_priority" value="$(arg fifo_priority)"/>
       <param name="realtime/cpu" value="$(arg cpu)"/>

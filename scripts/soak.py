@@ -66,7 +66,7 @@ def memory_verdict(series):
             "growth_kib": last - ref, "limit_kib": limit}
 
 
-def host_soak(out, minutes):
+def host_soak(out, minutes, state_rate):
     bag = out / "soak.bag"
     for old in (bag, pathlib.Path(str(bag) + ".active")):
         old.unlink(missing_ok=True)
@@ -76,7 +76,7 @@ def host_soak(out, minutes):
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_LOG_DIR=str(out / "ros_log"))
     launch = HERE.parent / "launch"
     p = subprocess.Popen(["roslaunch", "-p", str(port), str(launch / "bench.launch"), str(launch / "record.launch"),
-                          "can_interface:=memory", f"bag:={bag}"], stdout=open(out / "roslaunch.log", "w"),
+                          "can_interface:=memory", f"bag:={bag}", f"state_rate:={state_rate}"], stdout=open(out / "roslaunch.log", "w"),
                          stderr=subprocess.STDOUT, env=env, start_new_session=True)
     series, t0, pid = [], time.monotonic(), None
     end = t0 + 60 * minutes
@@ -97,10 +97,10 @@ def host_soak(out, minutes):
             p.wait(timeout=60)
         except subprocess.TimeoutExpired:
             os.killpg(p.pid, signal.SIGKILL)
-    return check_host_bag(bag, series)
+    return check_host_bag(bag, series, state_rate)
 
 
-def check_host_bag(bag, series):
+def check_host_bag(bag, series, state_rate=1000):
     result = {"memory": memory_verdict(series), "memory_series_kib": series}
     if not bag.exists():
         result["ok"] = False
@@ -144,7 +144,7 @@ def check_host_bag(bag, series):
         "no solver error": st is not None and st.solver_errors == 0,
         # The recorder starts after the node: the bag's cam states cover the model time from
         # its first one; within a second's worth of the state rate.
-        "cam states add up to the model time": st is not None and 0 < st.model_time_s * 1000 - cam_states < 5000,
+        "cam states add up to the model time": st is not None and 0 < st.model_time_s * state_rate - cam_states < 5 * state_rate,
         "every CAN frame counted as sent was taken": st is not None and taken_short == 0 and st.can_frames_sent > 0,
     }
     result["checks"] = checks
@@ -191,11 +191,15 @@ def main():
     a.add_argument("out")
     a.add_argument("--minutes", type=float, default=10.0)
     a.add_argument("--vm-seconds", type=int, default=60)
+    # 250: batches of 80 samples. At 1000 (the node's default) a 10-minute soak here lost 18 ms of
+    # one channel between the node and rosbag record (its subscriber queue, at 8.5 % missed
+    # deadlines on two loaded cores): README, "Reliability".
+    a.add_argument("--state-rate", type=float, default=250.0)
     args = a.parse_args()
-    out = pathlib.Path(args.out)
+    out = pathlib.Path(args.out).resolve()  # roslaunch runs its nodes in ~/.ros: absolute paths
     out.mkdir(parents=True, exist_ok=True)
     print(f"soak: the node in realtime mode for {args.minutes:g} min (CAN in memory, record.launch)", flush=True)
-    report = {"minutes": args.minutes, "host": host_soak(out, args.minutes)}
+    report = {"minutes": args.minutes, "state_rate_hz": args.state_rate, "host": host_soak(out, args.minutes, args.state_rate)}
     if args.vm_seconds > 0:
         print(f"soak: `valvetrain run` on vcan0 in the VM for {args.vm_seconds} s", flush=True)
         report["vm"] = vm_soak(out, args.valvetrain, args.config, args.vm_seconds)

@@ -75,12 +75,12 @@ struct Rig {
   FaultySimulation* faults = nullptr;
   std::unique_ptr<PacedSimulation> loop;
   std::unique_ptr<CanBridge> bridge;
-  explicit Rig(RunMode mode, double cam_rpm = 700) {
+  explicit Rig(RunMode mode, double cam_rpm = 700, const model::EngineParameters& e = engine()) {
     PacedOptions o;
     o.mode = mode;
     o.ring_seconds = 0.5;
     auto sim = std::make_unique<FaultySimulation>(make_simulation(
-        ModelKind::Realtime, engine(), {"In.2"}, model::SpeedProfile::constant(cam_rpm * M_PI / 30), solver::Settings()));
+        ModelKind::Realtime, e, {"In.2"}, model::SpeedProfile::constant(cam_rpm * M_PI / 30), solver::Settings()));
     faults = sim.get();
     speed.command(SpeedSource::Parameter, cam_rpm * M_PI / 30);
     loop = std::make_unique<PacedSimulation>(std::move(sim), speed, o);
@@ -171,6 +171,21 @@ TEST(FaultHandling, ASpeedNoValveTrainSurvivesIsAFailureNamingTheContactAndASafe
   st = rig.loop->status();
   rig.loop->stop();
   EXPECT_FALSE(st.degraded) << st.last_error;
+}
+
+TEST(FaultHandling, AContactThatInterpenetratesIsAFailureNamingItsElement) {
+  model::EngineParameters soft = engine();
+  for (auto& vt : soft.valve_trains) vt.contacts.cam_tappet_stiffness_N_m = 1e5;  // 3000 times too soft
+  Rig rig(RunMode::Fast, 700, soft);
+  rig.loop->start();
+  rig.pump(1.0);
+  const PacedStatus st = rig.loop->status();
+  rig.loop->stop();
+  ASSERT_TRUE(st.degraded);
+  EXPECT_EQ(st.degraded_reason, DegradedReason::SolverError);
+  const std::string error = st.last_error;
+  EXPECT_NE(error.find("the cam-tappet contact of In.2 interpenetrates by"), std::string::npos) << error;
+  EXPECT_NE(error.find(" at t = "), std::string::npos) << error;
 }
 
 TEST(FaultHandling, AnOverloadIsCountedReportedKeepsModelTimeContinuousAndClearsWhenTheLoadGoes) {

@@ -27,6 +27,8 @@ const char* kUsage =
     "                           a bench recording against a simulation (compare --help)\n"
     "  sweep CONFIG --cam-rpm FROM:TO:STEP --out DIR\n"
     "                           a speed sweep: Campbell, waterfall, peaks against speed (sweep --help)\n"
+    "  sensors SENSORS.yaml --config CONFIG [--response DIR]\n"
+    "                           check and list virtual sensors, their frequency responses (sensors --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     if (command == "bus-load") return cli::run_bus_load(args);
     if (command == "compare") return cli::run_compare(args);
     if (command == "sweep") return cli::run_sweep(args);
+    if (command == "sensors") return cli::run_sensors(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "valvetrain_hil/analysis/run_summary.h"
 #include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/config/sensor_loader.h"
 #include "valvetrain_hil/config/speed_profile_file.h"
 #include "valvetrain_hil/runtime/simulation.h"
 #include "valvetrain_hil/output/csv_sink.h"
@@ -13,6 +14,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -59,6 +61,8 @@ const char* kHelp =
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
+    "  --sensors FILE.yaml    virtual sensors (config/virtual_sensors.yaml) into the bag:\n"
+    "                         sensors/<name> and the raw model value on sensors/<name>/raw\n"
     "  --stamp-origin S       header stamp of t = 0 [s since the epoch] (default: now)\n"
     "  --quiet                no progress, no summary\n";
 
@@ -90,7 +94,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--can-profile"},
+                        "--fixed-step", "--cutoff-hz", "--can-profile", "--sensors"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -148,6 +152,17 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (!maybe_loaded) return 2;
   const config::LoadedEngine& loaded = *maybe_loaded;
   const std::vector<std::string> active = active_elements(args, loaded);
+  std::vector<sensors::VirtualSensorParameters> sensor_channels;
+  if (const auto file = args.value("--sensors")) {
+    try {
+      sensor_channels = config::load_sensors_file(*file, active, sample_rate);
+    } catch (const config::ConfigError& e) {
+      for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
+      return 2;
+    }
+    if (std::none_of(outs.begin(), outs.end(), [](const std::string& o) { return ends_with(o, ".bag"); }))
+      throw UsageError("--sensors: the virtual sensors are written into a bag (--out FILE.bag)");
+  }
 
   const double theta0 = args.number("--start-angle-rad", -INFINITY).value_or(0.0);
   std::optional<model::SpeedProfile> speed;
@@ -185,8 +200,11 @@ int run_simulate(const std::vector<std::string>& argv) {
   std::vector<std::unique_ptr<output::SampleSink>> sinks;
   const std::string ns = args.value("--namespace").value_or("/valvetrain");
   for (const auto& o : outs) {
-    if (ends_with(o, ".bag"))
-      sinks.push_back(std::make_unique<ros_glue::BagSink>(o, ns, static_cast<int>(std::round(ratio))));
+    if (ends_with(o, ".bag")) {
+      auto bag = std::make_unique<ros_glue::BagSink>(o, ns, static_cast<int>(std::round(ratio)));
+      bag->set_sensors(sensor_channels);
+      sinks.push_back(std::move(bag));
+    }
     else if (ends_with(o, ".candump"))
       sinks.push_back(std::make_unique<CandumpSink>(o, "vcan0", can_profile(args)));
     else

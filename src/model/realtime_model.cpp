@@ -569,6 +569,22 @@ bool RealtimeModel::step(double h) {
                    " Hz, measured stable on the default engine from 0.8 to 6 kHz at 700-1100 r/min: README, \"Two models\")";
         return false;
       }
+  // A contact between steel parts compresses by microns (7 um at this engine's peak cam force):
+  // a millimetre is an interpenetration, from a contact stiffness, a lash or a lift table far
+  // off, reported rather than integrated on.
+  constexpr double kInterpenetration_m = 1e-3;
+  for (const auto& el : elements_)
+    for (int j = 0; j < 3; ++j)
+      if (el.forces.compression_m[j] > kInterpenetration_m && el.forces.contact_N[j] > 0.0) {
+        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
+        char msg[320];
+        std::snprintf(msg, sizeof msg,
+                      "the %s contact of %s interpenetrates by %.3g mm at t = %.6f s (steel contacts "
+                      "compress by microns: check its stiffness, the lash and the lift table)",
+                      kContact[j], el.name.c_str(), el.forces.compression_m[j] * 1e3, t_);
+        failure_ = msg;
+        return false;
+      }
   return true;
 }
 

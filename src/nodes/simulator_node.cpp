@@ -12,6 +12,8 @@
 #include "valvetrain_hil/ros/message_stream.h"
 #include "valvetrain_hil/ros/topics.h"
 #include "valvetrain_hil/can/in_memory_bus.h"
+#include "valvetrain_hil/config/sensor_loader.h"
+#include "valvetrain_hil/ros/sensor_stream.h"
 #include "valvetrain_hil/can/socketcan_bus.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
 #include "valvetrain_hil/runtime/clocks.h"
@@ -131,6 +133,17 @@ class SimulatorNode {
     const int queue = static_cast<int>(std::ceil(std::max(state_rate, 10.0) * per_wall_second));
     emitter_ = std::make_unique<TopicEmitter>(nh_, layout, queue, o.mode == runtime::RunMode::Fast);
     stream_ = std::make_unique<ros_glue::MessageStream>(layout, o.sample_rate_hz, static_cast<int>(std::round(decimation)));
+    // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): each channel and its raw value.
+    if (const std::string file = pnh_.param<std::string>("sensors_file", ""); !file.empty()) {
+      const auto channels = config::load_sensors_file(file, layout.element_names, o.sample_rate_hz);  // ConfigError: refused
+      sensors_ = std::make_unique<ros_glue::SensorStream>(channels, layout, o.sample_rate_hz, state_rate);
+      for (std::size_t k = 0; k < sensors_->size(); ++k)
+        for (bool raw : {false, true})
+          sensor_pubs_.push_back(nh_.advertise<AccelerometerBatch>(ros_glue::SensorStream::topic(sensors_->name(k), raw),
+                                                                   static_cast<uint32_t>(queue)));
+      emit_sensor_ = [this](std::size_t k, bool raw, const AccelerometerBatch& m) { sensor_pubs_[2 * k + (raw ? 1 : 0)].publish(m); };
+      ROS_INFO("virtual sensors: %zu channel(s) from %s on sensors/<name>", sensors_->size(), file.c_str());
+    }
     status_pub_ = nh_.advertise<SimulatorStatus>("status", 10);
     metadata_pub_ = nh_.advertise<SimulationMetadata>(ros_glue::topics::kMetadata, 1, true);
     speed_sub_ = nh_.subscribe("speed_command", 10, &SimulatorNode::on_speed, this);
@@ -219,6 +232,7 @@ class SimulatorNode {
         metadata_pub_.publish(ros_glue::make_metadata(prov_, t0));
       }
       stream_->push(s->sample, s->index, s->stamp_origin_s, *emitter_);
+      if (sensors_) sensors_->push(s->sample, s->stamp_origin_s, emit_sensor_);
       if (bridge_ready_.load(std::memory_order_acquire)) bridge_->on_sample(*s);
       ring.pop();
       if (bridge_ready_.load(std::memory_order_acquire) && ++since_receive_ >= 10) {
@@ -441,6 +455,9 @@ class SimulatorNode {
   runtime::CanBridgeOptions can_options_;
   std::unique_ptr<can::SocketCanBus> bus_;
   std::unique_ptr<can::InMemoryBus> memory_bus_;
+  std::unique_ptr<ros_glue::SensorStream> sensors_;  // the publisher thread's
+  std::vector<ros::Publisher> sensor_pubs_;           // per channel: output, raw
+  ros_glue::SensorStream::Emit emit_sensor_;
   std::uint64_t memory_frames_taken_ = 0;
   std::unique_ptr<runtime::CanBridge> bridge_;
   std::atomic<bool> bridge_ready_{false};

@@ -51,15 +51,25 @@ void BagSink::begin(const model::OutputLayout& layout, const output::Provenance&
   origin_ = p.model_time_origin_s;
   writer_ = std::make_unique<Writer>(bag_, ns_, layout.element_names);
   stream_ = std::make_unique<MessageStream>(layout, p.sample_rate_hz, decimation_);
+  if (!sensor_channels_.empty()) {
+    sensors_ = std::make_unique<SensorStream>(sensor_channels_, layout, p.sample_rate_hz, p.sample_rate_hz / decimation_);
+    emit_sensor_ = [this](std::size_t k, bool raw, const AccelerometerBatch& m) {
+      bag_.write(writer_->topic(SensorStream::topic(sensors_->name(k), raw)), m.header.stamp, m);
+    };
+  }
   const ros::Time t0 = stamp_of(origin_, 0.0);
   bag_.write(writer_->topic(topics::kMetadata), t0, make_metadata(p, t0));
 }
 
-void BagSink::write(const model::Sample& s) { stream_->push(s, index_++, origin_, *writer_); }
+void BagSink::write(const model::Sample& s) {
+  stream_->push(s, index_++, origin_, *writer_);
+  if (sensors_) sensors_->push(s, origin_, emit_sensor_);
+}
 
 void BagSink::finish() {
   if (!open_) throw std::runtime_error("bag output was never started");
   stream_->flush(*writer_);
+  if (sensors_) sensors_->flush(emit_sensor_);
   bag_.close();
   open_ = false;
   file_.commit();

@@ -26,7 +26,8 @@ set(MODEL_SOURCES ${ROOT}/src/model/cam_profile.cpp ${ROOT}/src/model/periodic_s
   ${ROOT}/src/model/phasing.cpp ${ROOT}/src/model/names.cpp)
 file(GLOB CONFIG_SOURCES ${ROOT}/src/config/*.cpp)
 file(GLOB ANALYSIS_SOURCES ${ROOT}/src/analysis/*.cpp)
-add_library(fuzz_core STATIC ${MODEL_SOURCES} ${CONFIG_SOURCES} ${ANALYSIS_SOURCES})
+file(GLOB SENSOR_SOURCES ${ROOT}/src/sensors/*.cpp)
+add_library(fuzz_core STATIC ${MODEL_SOURCES} ${CONFIG_SOURCES} ${ANALYSIS_SOURCES} ${SENSOR_SOURCES})
 target_include_directories(fuzz_core PUBLIC ${ROOT}/include ${ROOT}/src/config ${ROOT}/src/model)
 target_link_libraries(fuzz_core PUBLIC Eigen3::Eigen yaml-cpp OpenSSL::Crypto ${FFTW3_LIBRARY})
 

@@ -20,6 +20,8 @@ FORBIDDEN = {
                r"^valvetrain_hil/(config|ros|runtime|can)/"],
     "analysis": [r"^ros/", r"^rosbag/", r"^sundials/", r"^yaml-cpp/",
                  r"^valvetrain_hil/(ros|runtime|can)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
+    "sensors": [r"^ros/", r"^rosbag/", r"^sundials/", r"^yaml-cpp/",
+                r"^valvetrain_hil/(config|solver|ros|runtime|can|output|analysis)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
     "output": [r"^ros/", r"^rosbag/", r"^sundials/", r"^yaml-cpp/",
                r"^valvetrain_hil/(ros|runtime|can|config)/", r"^valvetrain_hil/[A-Z]\w*\.h$"],
     "runtime": [r"^ros/", r"^rosbag/", r"^std_msgs/", r"^yaml-cpp/", r"^valvetrain_hil/ros/",

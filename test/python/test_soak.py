@@ -22,4 +22,4 @@ def test_short_soak(tmp_path):
     report = json.loads((tmp_path / "soak.json").read_text())
     assert p.returncode == 0 and report["ok"], p.stdout + p.stderr
     host = report["host"]
-    assert host["batches"] > 8 * 15 * 1000 * 0.9 and host["model_time_s"] > 15
+    assert host["batches"] > 8 * 15 * report["state_rate_hz"] * 0.9 and host["model_time_s"] > 15

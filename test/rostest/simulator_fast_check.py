@@ -16,7 +16,9 @@ from valvetrain_hil.msg import (AccelerometerBatch, CamContactArray, CamshaftSta
 NS = "/valvetrain/"
 TOPICS = {"cam_state": CamState, "contacts": CamContactArray, "valve_train": ValveTrainMotionArray,
           "camshaft_state": CamshaftState, "valve_acceleration/in_2": AccelerometerBatch,
-          "valve_acceleration/ex_2": AccelerometerBatch, "metadata": SimulationMetadata, "status": SimulatorStatus}
+          "valve_acceleration/ex_2": AccelerometerBatch, "metadata": SimulationMetadata, "status": SimulatorStatus,
+          "sensors/valve_accel_in_2": AccelerometerBatch, "sensors/valve_accel_in_2/raw": AccelerometerBatch,
+          "sensors/cam_speed_in_2": AccelerometerBatch}
 
 
 class SimulatorFastTest(unittest.TestCase):
@@ -51,6 +53,23 @@ class SimulatorFastTest(unittest.TestCase):
             for x, y in zip(b, b[1:]):
                 self.assertEqual(y.first_sample_index, x.first_sample_index + len(x.samples), topic)
             self.assertTrue(all(len(x.samples) == 400 for x in b[1:-1]))  # 20 kHz / 50 Hz
+
+    def test_virtual_sensors_beside_their_raw_values(self):
+        out, raw = self.snapshot["sensors/valve_accel_in_2"], self.snapshot["sensors/valve_accel_in_2/raw"]
+        self.assertEqual(out[0].unit, "V")
+        self.assertEqual(raw[0].unit, "m/s^2")
+        self.assertIn("virtual sensor: mounted resonance 8000 Hz", out[0].measurement_point)
+        self.assertTrue(all(len(b.samples) == 400 for b in out[1:-1]))  # 20 kHz output in 50 Hz batches
+        for x, y in zip(out, out[1:]):
+            self.assertEqual(y.first_sample_index, x.first_sample_index + len(x.samples))
+        # 0.5 mV/g of a valve acceleration: volts where the model says m/s^2 (resonance and noise aside).
+        n = min(len(out), len(raw))
+        vo = [v for b in out[:n] for v in b.samples]
+        vr = [v for b in raw[:n] for v in b.samples]
+        ratio = (sum(v * v for v in vo) / max(1e-30, sum(v * v for v in vr))) ** 0.5
+        self.assertAlmostEqual(ratio, 5.1e-5, delta=1.5e-5)
+        speed = self.snapshot["sensors/cam_speed_in_2"]
+        self.assertEqual(speed[0].sample_rate, 1000.0)
 
     def test_clock_follows_the_stamps_and_runs_faster_than_real_time(self):
         self.assertTrue(self.clock)

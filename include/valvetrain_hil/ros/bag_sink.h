@@ -5,6 +5,7 @@
 #pragma once
 
 #include "valvetrain_hil/ros/message_stream.h"
+#include "valvetrain_hil/ros/sensor_stream.h"
 #include "valvetrain_hil/output/atomic_file.h"
 #include "valvetrain_hil/output/sample_sink.h"
 
@@ -25,6 +26,8 @@ class BagSink : public output::SampleSink {
   void begin(const model::OutputLayout& layout, const output::Provenance& p) override;
   void write(const model::Sample& s) override;
   void finish() override;
+  /// Virtual sensor channels written beside the model's topics (sensor_stream.h); before begin().
+  void set_sensors(std::vector<sensors::VirtualSensorParameters> channels) { sensor_channels_ = std::move(channels); }
 
  private:
   class Writer;
@@ -37,6 +40,9 @@ class BagSink : public output::SampleSink {
   unsigned long long index_ = 0;
   std::unique_ptr<Writer> writer_;
   std::unique_ptr<MessageStream> stream_;
+  std::vector<sensors::VirtualSensorParameters> sensor_channels_;
+  std::unique_ptr<SensorStream> sensors_;
+  SensorStream::Emit emit_sensor_;
 };
 
 }  // namespace valvetrain_hil::ros_glue
