@@ -24,50 +24,11 @@ std::string sha256_hex(const std::string& bytes) {
   return out.str();
 }
 
-[[noreturn]] void fail(const std::string& file, const std::string& text, int line = 0) {
+[[noreturn]] void fail(const std::string& file, const std::string& text) {
   ConfigMessage m;
   m.file = file;
-  m.line = line;
   m.text = text;
   throw ConfigError({m});
-}
-
-/// yaml-cpp parses nesting by recursion (its guard stops the parser at 2000 levels, but building
-/// and destroying the node tree recurse too, and fuzzers found stack overflows there): refuse
-/// before parsing what no engine description needs, flow collections ([ {) or block sequences
-/// (- - -) nested deeper than kMaxNesting on a line, or indentation beyond kMaxIndent.
-constexpr int kMaxNesting = 64, kMaxIndent = 512;
-void check_nesting(const std::string& text, const std::string& label) {
-  int flow = 0, line = 1, indent = 0, dashes = 0;
-  bool line_start = true;
-  char quote = 0;
-  for (const char c : text) {
-    if (c == '\n') {
-      if (quote == '\n') quote = 0;
-      ++line;
-      line_start = true;
-      indent = dashes = 0;
-      continue;
-    }
-    if (quote) {
-      if (c == quote) quote = 0;
-      continue;
-    }
-    if (line_start && (c == ' ' || c == '-')) {
-      if (c == ' ') ++indent; else ++dashes;
-    } else {
-      line_start = false;
-    }
-    if (c == '"' || c == '\'') quote = c;
-    if (c == '#') quote = '\n';  // a comment runs to the end of the line
-    if (c == '[' || c == '{') ++flow;
-    if ((c == ']' || c == '}') && flow > 0) --flow;
-    if (flow > kMaxNesting || dashes > kMaxNesting || indent > kMaxIndent)
-      fail(label,
-           "nesting deeper than " + std::to_string(kMaxNesting) + " levels (or indented beyond " +
-               std::to_string(kMaxIndent) + " columns); an engine description needs fewer than 8",
-           line);
-  }
 }
 
 }  // namespace
@@ -76,16 +37,8 @@ LoadedEngine load_engine_text(const std::string& text, const std::string& label)
   if (text.size() > kMaxConfigBytes)
     fail(label, "file is " + std::to_string(text.size()) + " bytes (expected at most " +
                     std::to_string(kMaxConfigBytes) + ")");
-  check_nesting(text, label);
   detail::Diagnostics diag(label);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& ex) {
-    // ParserException (syntax) and DeepRecursion (nesting too deep) carry the place.
-    diag.error(ex.mark, "", "YAML syntax: " + ex.msg);
-    throw ConfigError(diag.errors());
-  }
+  const YAML::Node root = detail::parse_document(text, diag);
   LoadedEngine out;
   detail::SourceMarks marks;
   try {

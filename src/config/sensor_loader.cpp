@@ -55,13 +55,7 @@ std::vector<sensors::VirtualSensorParameters> load_sensors_text(const std::strin
                                                                 double sample_rate_hz) {
   Diagnostics diag(label);
   std::vector<sensors::VirtualSensorParameters> out;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& ex) {
-    diag.error(ex.mark, "", "YAML syntax: " + ex.msg);
-    throw ConfigError(diag.errors());
-  }
+  const YAML::Node root = detail::parse_document(text, diag);
   try {
     MapReader top(root, "", diag);
     if (top.is_map()) {

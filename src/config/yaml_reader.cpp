@@ -6,6 +6,65 @@
 
 namespace valvetrain_hil::config::detail {
 
+namespace {
+/// yaml-cpp parses nesting by recursion (its guard stops the parser at 2000 levels, but building
+/// and destroying the node tree recurse too, with frames a sanitizer build makes large): refuse
+/// before parsing what no configuration needs, flow collections ([ {) or block sequences
+/// (- - -) nested deeper than kMaxNesting on a line, or indentation beyond kMaxIndent.
+constexpr int kMaxNesting = 64, kMaxIndent = 512;
+void check_nesting(const std::string& text, const std::string& label) {
+  const auto fail = [&](const std::string& file, const std::string& what, int line) {
+    ConfigMessage m;
+    m.file = file;
+    m.line = line;
+    m.text = what;
+    throw ConfigError({m});
+  };
+  int flow = 0, line = 1, indent = 0, dashes = 0;
+  bool line_start = true;
+  char quote = 0;
+  for (const char c : text) {
+    if (c == '\n') {
+      if (quote == '\n') quote = 0;
+      ++line;
+      line_start = true;
+      indent = dashes = 0;
+      continue;
+    }
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (line_start && (c == ' ' || c == '-')) {
+      if (c == ' ') ++indent; else ++dashes;
+    } else {
+      line_start = false;
+    }
+    if (c == '"' || c == '\'') quote = c;
+    if (c == '#') quote = '\n';  // a comment runs to the end of the line
+    if (c == '[' || c == '{') ++flow;
+    if ((c == ']' || c == '}') && flow > 0) --flow;
+    if (flow > kMaxNesting || dashes > kMaxNesting || indent > kMaxIndent)
+      fail(label,
+           "nesting deeper than " + std::to_string(kMaxNesting) + " levels (or indented beyond " +
+               std::to_string(kMaxIndent) + " columns); an engine description needs fewer than 8",
+           line);
+  }
+}
+
+}  // namespace
+
+YAML::Node parse_document(const std::string& text, Diagnostics& diag) {
+  check_nesting(text, diag.file());
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& ex) {
+    // ParserException (syntax) and DeepRecursion (nesting too deep) carry the place.
+    diag.error(ex.mark, "", "YAML syntax: " + ex.msg);
+    throw ConfigError(diag.errors());
+  }
+}
+
 ConfigMessage Diagnostics::make(ConfigMessage::Severity s, const YAML::Mark& m,
                                 const std::string& path, const std::string& text) const {
   ConfigMessage msg;

@@ -33,6 +33,10 @@ class Diagnostics {
   std::vector<ConfigMessage> warnings_;
 };
 
+/// The document of a file's text: its nesting checked first (no deeper than 64 levels: yaml-cpp
+/// recurses), then parsed. @throws ConfigError with the place of a syntax error
+YAML::Node parse_document(const std::string& text, Diagnostics& diag);
+
 /// An admissible range of a number and the words that say what was expected.
 struct Range {
   double lo = -INFINITY;

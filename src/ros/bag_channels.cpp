@@ -281,7 +281,7 @@ analysis::ChannelAnalysis analyse_accelerometer(const std::string& path, const s
       drain(true);
       out.end_run();
     } catch (const std::invalid_argument& e) {
-      throw BagReadError(e.what());
+      throw BagReadError(source + ": " + e.what());
     }
     if (out.samples() == 0) throw BagReadError(source + ": no samples");
     return out;

@@ -1,5 +1,6 @@
 #include "valvetrain_hil/ros/bag_structure.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <vector>
@@ -11,7 +12,7 @@ namespace {
 // <header_len u32><header: fields <len u32><name>=<value>><data_len u32><data>.
 constexpr char kMagic[] = "#ROSBAG V2.0\n";
 constexpr std::size_t kMagicLength = sizeof kMagic - 1;
-constexpr std::uint8_t kOpBagHeader = 0x03, kOpChunk = 0x05;
+constexpr std::uint8_t kOpBagHeader = 0x03, kOpIndexData = 0x04, kOpChunk = 0x05, kOpChunkInfo = 0x06;
 // No real chunk is near this when uncompressed (rosbag's default chunk threshold is 768 KiB).
 constexpr std::uint64_t kMaxChunkBytes = 1ull << 30;
 
@@ -20,8 +21,8 @@ std::uint32_t u32(const unsigned char* p) { return p[0] | p[1] << 8 | p[2] << 16
 struct Header {
   int op = -1;
   std::string compression;
-  std::uint64_t size = 0, index_pos = 0;
-  bool has_size = false;
+  std::uint64_t size = 0, index_pos = 0, chunk_pos = 0, count = 0;
+  bool has_size = false, has_count = false;
 };
 
 /// Parses a record header's fields; "" or what is wrong.
@@ -45,15 +46,23 @@ std::string parse_header(const unsigned char* h, std::uint32_t n, Header& out) {
       out.has_size = true;
     }
     if (name == "index_pos" && vlen == 8) out.index_pos = u32(v) | static_cast<std::uint64_t>(u32(v + 4)) << 32;
+    if (name == "chunk_pos" && vlen == 8) out.chunk_pos = u32(v) | static_cast<std::uint64_t>(u32(v + 4)) << 32;
+    if (name == "count" && vlen == 4) {
+      out.count = u32(v);
+      out.has_count = true;
+    }
     at += len;
   }
   return "";
 }
 
-/// Records in [p, p + n): each header and data length within the span. "" or what is wrong.
-std::string walk_records(const unsigned char* p, std::uint64_t n, std::uint64_t base) {
+/// Records in [p, p + n): each header and data length within the span; their offsets into
+/// `starts`. "" or what is wrong.
+std::string walk_records(const unsigned char* p, std::uint64_t n, std::uint64_t base, std::vector<std::uint64_t>& starts) {
   std::uint64_t at = 0;
+  starts.clear();
   while (at < n) {
+    starts.push_back(at);
     const std::string where = " at byte " + std::to_string(base + at);
     if (n - at < 4) return "a record's header length is cut off" + where;
     const std::uint32_t hl = u32(p + at);
@@ -131,6 +140,11 @@ BagStructure check_bag_structure(const std::string& path) {
     return fail(end == 0 ? "the file is empty" : "it does not start with \"#ROSBAG V2.0\" (not a bag of format 2.0)");
   std::uint64_t at = kMagicLength;
   std::vector<unsigned char> buf;
+  // The last chunk's record offsets (uncompressed) or size (compressed): rosbag reads a message
+  // at the offset its index entry gives, unchecked; and where every chunk starts.
+  std::vector<std::uint64_t> chunk_records, chunk_starts;
+  std::uint64_t chunk_size = 0;
+  bool chunk_compressed = false;
   while (at < end) {
     const std::string where = " at byte " + std::to_string(at);
     unsigned char len[4];
@@ -151,14 +165,39 @@ BagStructure check_bag_structure(const std::string& path) {
       out.indexed = h.index_pos != 0;
       if (h.index_pos > end) return fail("the bag header's index position " + std::to_string(h.index_pos) + " is past the end of the file");
     }
+    if (h.op == kOpChunkInfo && std::find(chunk_starts.begin(), chunk_starts.end(), h.chunk_pos) == chunk_starts.end())
+      return fail("a chunk info points at byte " + std::to_string(h.chunk_pos) + ", where no chunk starts" + where);
+    if (h.op == kOpIndexData) {
+      // Version 1: count entries of (time sec, nsec, offset into the chunk), 12 bytes each.
+      if (!h.has_count || h.count * 12 != dl)
+        return fail("an index record's " + std::to_string(h.count) + " entries do not fill its " + std::to_string(dl) +
+                    " bytes" + where);
+      buf.resize(dl);
+      if (!in.read(reinterpret_cast<char*>(buf.data()), dl)) return fail("the file ends inside an index record" + where);
+      for (std::uint64_t e = 0; e < h.count; ++e) {
+        const std::uint64_t offset = u32(buf.data() + 12 * e + 8);
+        const bool ok = chunk_compressed ? offset < chunk_size
+                                         : std::binary_search(chunk_records.begin(), chunk_records.end(), offset);
+        if (!ok)
+          return fail("an index entry points at offset " + std::to_string(offset) +
+                      " of its chunk, where no message record starts" + where);
+      }
+      at += dl;
+      ++out.records;
+      continue;
+    }
     if (h.op == kOpChunk) {
+      chunk_starts.push_back(at - 8 - hl);
+      chunk_size = h.size;
+      chunk_compressed = h.compression != "none";
+      chunk_records.clear();
       if (!h.has_size || h.size > kMaxChunkBytes)
         return fail("a chunk's uncompressed size " + std::to_string(h.size) + " is missing or implausible" + where);
       if (h.compression == "none") {
         if (h.size != dl) return fail("an uncompressed chunk says " + std::to_string(h.size) + " bytes but holds " + std::to_string(dl) + where);
         buf.resize(dl);
         if (!in.read(reinterpret_cast<char*>(buf.data()), dl)) return fail("the file ends inside a chunk" + where);
-        if (std::string e = walk_records(buf.data(), dl, at); !e.empty()) return fail(e);
+        if (std::string e = walk_records(buf.data(), dl, at, chunk_records); !e.empty()) return fail(e);
         at += dl;
         ++out.records;
         continue;

@@ -2,6 +2,8 @@
 
 #include <Eigen/Dense>
 
+#include "number_text.h"
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -10,13 +12,7 @@ namespace valvetrain_hil::sensors {
 
 using cd = std::complex<double>;
 
-namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
+using detail::number_text;
 
 SensorFilter::SensorFilter(const SensorDynamics& d, double sample_rate_hz) : fs_(sample_rate_hz) {
   b_[0] = 1.0;
@@ -24,13 +20,13 @@ SensorFilter::SensorFilter(const SensorDynamics& d, double sample_rate_hz) : fs_
   const bool resonance = d.kind == SensorDynamics::Kind::Resonance;
   const double f0 = resonance ? d.natural_hz : d.corner_hz;
   if (!(f0 > 0.0 && f0 < 0.45 * fs_))
-    throw std::invalid_argument(std::string(resonance ? "natural_hz " : "corner_hz ") + num(f0) + " must be in (0, " +
-                                num(0.45 * fs_) + ") Hz: below 0.45 x the sample rate " + num(fs_) +
+    throw std::invalid_argument(std::string(resonance ? "natural_hz " : "corner_hz ") + number_text(f0) + " must be in (0, " +
+                                number_text(0.45 * fs_) + ") Hz: below 0.45 x the sample rate " + number_text(fs_) +
                                 " Hz (a higher --sample-rate emulates it)");
   const double w = 2 * M_PI * f0;
   if (resonance) {
     if (!(d.damping_ratio > 0.0 && d.damping_ratio <= 1.0))
-      throw std::invalid_argument("damping_ratio " + num(d.damping_ratio) + " must be in (0, 1]");
+      throw std::invalid_argument("damping_ratio " + number_text(d.damping_ratio) + " must be in (0, 1]");
     const double z = d.damping_ratio;
     const cd p = w * cd(-z, std::sqrt(std::max(0.0, 1 - z * z)));
     poles_ = {p, std::conj(p)};

@@ -1,6 +1,8 @@
 #include "valvetrain_hil/sensors/virtual_sensor.h"
 
 #include <algorithm>
+#include "number_text.h"
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -8,13 +10,7 @@
 
 namespace valvetrain_hil::sensors {
 
-namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
+using detail::number_text;
 
 const char* to_string(Quantity q) {
   switch (q) {
@@ -43,13 +39,13 @@ VirtualSensor::VirtualSensor(VirtualSensorParameters p, double sample_rate_hz, i
       rng_(p_.seed), noise_(0.0, 1.0) {
   const double ratio = fs_ / p_.output_rate_hz;
   if (!(p_.output_rate_hz > 0.0) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || ratio < 1.0)
-    throw std::invalid_argument("output_rate_hz " + num(p_.output_rate_hz) + " must divide the sample rate " + num(fs_) +
+    throw std::invalid_argument("output_rate_hz " + number_text(p_.output_rate_hz) + " must divide the sample rate " + number_text(fs_) +
                                 " Hz");
   decimation_ = static_cast<int>(std::lround(ratio));
   const double lag = p_.latency_s * fs_;
   if (!(lag >= 0.0) || std::abs(lag - std::round(lag)) > 1e-6)
-    throw std::invalid_argument("latency_s " + num(p_.latency_s) + " must be a whole number of samples (" +
-                                num(1e6 / fs_) + " us at " + num(fs_) + " Hz)");
+    throw std::invalid_argument("latency_s " + number_text(p_.latency_s) + " must be a whole number of samples (" +
+                                number_text(1e6 / fs_) + " us at " + number_text(fs_) + " Hz)");
   delay_.assign(static_cast<std::size_t>(std::lround(lag)), 0.0);
 }
 

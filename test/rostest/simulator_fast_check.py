@@ -6,6 +6,8 @@ import sys
 import time
 import unittest
 
+import numpy
+
 import offline_run
 import rospy
 import rostest
@@ -62,12 +64,15 @@ class SimulatorFastTest(unittest.TestCase):
         self.assertTrue(all(len(b.samples) == 400 for b in out[1:-1]))  # 20 kHz output in 50 Hz batches
         for x, y in zip(out, out[1:]):
             self.assertEqual(y.first_sample_index, x.first_sample_index + len(x.samples))
-        # 0.5 mV/g of a valve acceleration: volts where the model says m/s^2 (resonance and noise aside).
+        # 0.5 mV/g of a valve acceleration: volts where the model says m/s^2, below the sensor's
+        # 8 kHz resonance (which the seat impacts ring): compared over 1 ms means of both.
         n = min(len(out), len(raw))
-        vo = [v for b in out[:n] for v in b.samples]
-        vr = [v for b in raw[:n] for v in b.samples]
-        ratio = (sum(v * v for v in vo) / max(1e-30, sum(v * v for v in vr))) ** 0.5
-        self.assertAlmostEqual(ratio, 5.1e-5, delta=1.5e-5)
+        vo = numpy.array([v for b in out[:n] for v in b.samples])
+        vr = numpy.array([v for b in raw[:n] for v in b.samples])
+        mean = numpy.ones(20) / 20
+        lo, lr = numpy.convolve(vo, mean, "valid"), numpy.convolve(vr, mean, "valid")
+        ratio = numpy.sqrt(numpy.mean(lo ** 2) / numpy.mean(lr ** 2))
+        self.assertAlmostEqual(ratio, 5.1e-5, delta=1.0e-5)  # measured 5.65e-5
         speed = self.snapshot["sensors/cam_speed_in_2"]
         self.assertEqual(speed[0].sample_rate, 1000.0)
 
