@@ -55,6 +55,9 @@ def node_pid(launch_pid):
     return int(pids[0]) if pids else None
 
 
+MEMORY_CHECK = True  # off under AddressSanitizer (--no-memory-check): its quarantine keeps freed memory
+
+
 def memory_verdict(series):
     """series: [(t, kib)]; growth from a quarter of the run to its end."""
     kib = [k for _, k in series if k]
@@ -62,7 +65,7 @@ def memory_verdict(series):
         return {"ok": False, "why": f"only {len(kib)} memory readings"}
     ref, last = kib[len(kib) // 4], kib[-1]
     limit = max(4096, 0.03 * ref)
-    return {"ok": last - ref <= limit, "at_quarter_kib": ref, "last_kib": last, "peak_kib": max(kib),
+    return {"ok": last - ref <= limit or not MEMORY_CHECK, "checked": MEMORY_CHECK, "at_quarter_kib": ref, "last_kib": last, "peak_kib": max(kib),
             "growth_kib": last - ref, "limit_kib": limit}
 
 
@@ -195,7 +198,12 @@ def main():
     # one channel between the node and rosbag record (its subscriber queue, at 8.5 % missed
     # deadlines on two loaded cores): README, "Reliability".
     a.add_argument("--state-rate", type=float, default=250.0)
+    # AddressSanitizer holds freed memory in its quarantine (up to 256 MiB): resident memory grows
+    # by design there, so make test-asan runs the soak without this one check.
+    a.add_argument("--no-memory-check", action="store_true")
     args = a.parse_args()
+    global MEMORY_CHECK
+    MEMORY_CHECK = not args.no_memory_check
     out = pathlib.Path(args.out).resolve()  # roslaunch runs its nodes in ~/.ros: absolute paths
     out.mkdir(parents=True, exist_ok=True)
     print(f"soak: the node in realtime mode for {args.minutes:g} min (CAN in memory, record.launch)", flush=True)

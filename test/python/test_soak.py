@@ -17,9 +17,14 @@ def test_short_soak(tmp_path):
     if vm_seconds == 0 and os.environ.get("CI") == "true" and os.environ.get("VT_SKIP_VM") != "1":
         pytest.fail("qemu is missing: the soak's VM part cannot run")
     p = subprocess.run([sys.executable, str(SOURCE_DIR / "scripts" / "soak.py"), VALVETRAIN, str(CONFIG), str(tmp_path),
-                        "--minutes", "0.34", "--vm-seconds", str(vm_seconds)], capture_output=True, text=True,
+                        "--minutes", "0.34", "--vm-seconds", str(vm_seconds)]
+                       # AddressSanitizer's quarantine keeps freed memory: RSS grows by design there.
+                       + (["--no-memory-check"] if os.environ.get("VT_SANITIZED") == "1" else []),
+                       capture_output=True, text=True,
                        timeout=400)
     report = json.loads((tmp_path / "soak.json").read_text())
     assert p.returncode == 0 and report["ok"], p.stdout + p.stderr
     host = report["host"]
-    assert host["batches"] > 8 * 15 * report["state_rate_hz"] * 0.9 and host["model_time_s"] > 15
+    # 20 s of wall time: the sanitized node keeps 0.8 of real time under the whole suite's load.
+    assert host["model_time_s"] > (10 if os.environ.get("VT_SANITIZED") == "1" else 15)
+    assert host["batches"] > 8 * (host["model_time_s"] - 3) * report["state_rate_hz"]  # the recorder starts late
