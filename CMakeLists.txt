@@ -66,7 +66,8 @@ add_library(vt_config
   src/config/engine_validation.cpp
   src/config/engine_loader.cpp
   src/config/speed_profile_file.cpp
-  src/config/sensor_loader.cpp)
+  src/config/sensor_loader.cpp
+  src/config/scenario_loader.cpp)
 target_include_directories(vt_config PUBLIC include)
 target_link_libraries(vt_config PUBLIC vt_model vt_sensors PRIVATE yaml-cpp OpenSSL::Crypto)
 
@@ -93,9 +94,11 @@ target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED
 
 find_package(Threads REQUIRED)
 add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp
-  src/runtime/can_frames.cpp src/runtime/can_bridge.cpp src/runtime/can_profile.cpp)
+  src/runtime/can_frames.cpp src/runtime/can_bridge.cpp src/runtime/can_profile.cpp src/runtime/output_faults.cpp
+  src/runtime/phase_lock.cpp)
 target_include_directories(vt_runtime PUBLIC include)
-target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can Threads::Threads)
+target_include_directories(vt_runtime PRIVATE ${VT_CAN_GENERATED})
+target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can vt_config Threads::Threads)
 
 # --- analysis ---------------------------------------------------------------------------
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
@@ -208,6 +211,15 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_can_profile vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_can_frames test/test_can_frames.cpp)
   target_link_libraries(test_can_frames vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_output_faults test/test_output_faults.cpp)
+  target_link_libraries(test_output_faults vt_config vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
+  target_include_directories(test_output_faults PRIVATE ${VT_CAN_GENERATED})
+  target_compile_definitions(test_output_faults PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_phase_lock test/test_phase_lock.cpp)
+  target_link_libraries(test_phase_lock vt_runtime ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_scenario test/test_scenario.cpp)
+  target_link_libraries(test_scenario vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_scenario PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_paced_simulation test/test_paced_simulation.cpp)
   target_link_libraries(test_paced_simulation vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_paced_simulation PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")

@@ -8,7 +8,7 @@ uint32 consecutive_misses
 float64 backlog_s              # model time behind the wall clock
 uint64 solver_errors
 string last_error
-string speed_source            # parameter, topic, service, can: the most recent command
+string speed_source            # parameter, topic, service, can, scenario: the most recent command
 float64 commanded_speed_rad_s  # camshaft input speed in force (before the ramp)
 float64 model_speed_rad_s      # the model's camshaft input speed now
 bool live_speed                # false: this model ignores speed commands (reference model)

@@ -6,6 +6,7 @@
 
 #include "valvetrain_hil/can/in_memory_bus.h"
 #include "valvetrain_hil/config/engine_loader.h"
+#include "valvetrain_hil/runtime/clocks.h"
 #include "valvetrain_hil.h"  // the generated codec
 
 #include "bench_frames.h"
@@ -233,4 +234,64 @@ TEST(CanBridge, AFloodOfBadFramesIsTakenInBitesCountedAndNeverMovesTheSpeed) {
   EXPECT_EQ(rig.speed.current().speed_rad_s, before);
   EXPECT_NE(rig.speed.current().source, SpeedSource::Can);
   rig.loop->stop();
+}
+
+TEST(CanBridge, ThePhaseLockHoldsTheModelOnTheBenchAngleAndFallsBackWhenItStops) {
+  // Realtime: the bench angle is stamped by the wall clock, as SocketCAN stamps it. The bench
+  // turns at 650 r/min, 90 degrees ahead of the model's start; its angle frames come every
+  // millisecond from this thread, then stop.
+  SpeedArbiter speed(700 * M_PI / 30);
+  can::InMemoryBus bus;
+  PacedOptions o;
+  o.mode = RunMode::Realtime;
+  PacedSimulation loop(make_simulation(ModelKind::Realtime, engine(), {"In.2"},
+                                       model::SpeedProfile::constant(700 * M_PI / 30), solver::Settings()),
+                       speed, o);
+  CanBridgeOptions bo;
+  bo.phase_lock = true;
+  CanBridge bridge(loop, speed, bus.a(), bo);
+  const double w = 650 * M_PI / 30;
+  loop.start();
+  const double t0 = realtime_s();
+  std::uint8_t counter = 0;
+  double worst_late = 0.0;
+  while (realtime_s() - t0 < 2.5) {
+    const double now = realtime_s();
+    const double deg = std::fmod((90.0 * M_PI / 180 + w * (now - t0)) * 180 / M_PI, 360.0);
+    bus.b().send(bench_angle_frame(counter++, deg, now));
+    bridge.poll(realtime_s());
+    if (now - t0 > 2.0) worst_late = std::max(worst_late, std::abs(bridge.snapshot().phase.phase_error_rad));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto locked = bridge.snapshot();
+  // The model's speed command is the lock's: near the bench's 68.07 rad/s.
+  EXPECT_NEAR(loop.status().commanded_speed_rad_s, w, 0.5);
+  EXPECT_EQ(locked.phase_counts.reindexes, 0u);
+  EXPECT_GT(locked.counts.angles, 2000u);
+  // Locked within a degree over the last half second (the stamps of this busy test thread jitter
+  // by up to a millisecond: 4 degrees of angle at this speed, filtered by the tracker).
+  EXPECT_LT(worst_late, 1.0 * M_PI / 180);
+  // The frames stop: lost after 50 ms, the model held at the tracked speed.
+  const double stop = realtime_s();
+  while (realtime_s() - stop < 0.3) {
+    bridge.poll(realtime_s());
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto lost = bridge.snapshot();
+  EXPECT_EQ(lost.phase_state, PhaseLock::State::Lost);
+  EXPECT_EQ(lost.phase_counts.losses, 1u);
+  EXPECT_NEAR(loop.status().commanded_speed_rad_s, w, 0.5);
+  loop.stop();
+  bridge.poll(realtime_s());
+  // vt_phase_lock went out at the status rate and says the same.
+  int n = 0;
+  can::CanFrame f;
+  valvetrain_hil_vt_phase_lock_t last{};
+  while (bus.b().receive(f))
+    if (f.id == VALVETRAIN_HIL_VT_PHASE_LOCK_FRAME_ID) {
+      valvetrain_hil_vt_phase_lock_unpack(&last, f.data.data(), f.length);
+      ++n;
+    }
+  EXPECT_NEAR(n, 10 * loop.status().model_time_s, 3);
+  EXPECT_EQ(last.state, static_cast<int>(PhaseLock::State::Lost));
 }

@@ -22,6 +22,8 @@ void CandumpSink::begin(const model::OutputLayout& layout, const output::Provena
   decimators_.assign(layout.element_names.size(), runtime::Decimator::anti_alias(cadence_.accel_decimation));
 }
 
+void write_candump_comment(std::FILE* out, const std::string& text) { std::fprintf(out, "# %s\n", text.c_str()); }
+
 void write_candump_line(std::FILE* out, double stamp_s, const std::string& interface, const can::CanFrame& f) {
   std::fprintf(out, "(%.6f) %s %03X%s", stamp_s, interface.c_str(), f.id, f.fd ? "##0" : "#");
   for (int i = 0; i < f.length; ++i) std::fprintf(out, "%02X", f.data[static_cast<std::size_t>(i)]);

@@ -18,6 +18,9 @@ namespace valvetrain_hil::cli {
 
 /// One `candump -l` line: "(stamp) interface ID##flagsDATA" (FD) or "ID#DATA" (classic).
 void write_candump_line(std::FILE* out, double stamp_s, const std::string& interface, const can::CanFrame& f);
+/// A comment line ("# text"): canplayer skips every line that does not begin with '(', cantools
+/// every line that is not a frame.
+void write_candump_comment(std::FILE* out, const std::string& text);
 
 class CandumpSink : public output::SampleSink {
  public:

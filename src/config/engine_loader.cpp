@@ -57,18 +57,7 @@ LoadedEngine load_engine_text(const std::string& text, const std::string& label)
 }
 
 LoadedEngine load_engine_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open the file for reading");
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) fail(path, "cannot read the file (is it a directory?)");
-  if (static_cast<std::size_t>(size) > kMaxConfigBytes)
-    fail(path, "file is " + std::to_string(size) + " bytes (expected at most " +
-                   std::to_string(kMaxConfigBytes) + ")");
-  in.seekg(0);
-  std::string text(static_cast<std::size_t>(size), '\0');
-  if (!in.read(text.data(), size)) fail(path, "cannot read the file");
-  return load_engine_text(text, path);
+  return load_engine_text(detail::read_config_text(path), path);
 }
 
 }  // namespace valvetrain_hil::config

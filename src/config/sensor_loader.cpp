@@ -135,22 +135,7 @@ std::vector<sensors::VirtualSensorParameters> load_sensors_text(const std::strin
 std::vector<sensors::VirtualSensorParameters> load_sensors_file(const std::string& path,
                                                                 const std::vector<std::string>& elements,
                                                                 double sample_rate_hz) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    ConfigMessage m;
-    m.file = path;
-    m.text = "cannot open the file for reading";
-    throw ConfigError({m});
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  if (text.str().size() > kMaxConfigBytes) {
-    ConfigMessage m;
-    m.file = path;
-    m.text = "file is " + std::to_string(text.str().size()) + " bytes (expected at most " + std::to_string(kMaxConfigBytes) + ")";
-    throw ConfigError({m});
-  }
-  return load_sensors_text(text.str(), path, elements, sample_rate_hz);
+  return load_sensors_text(detail::read_config_text(path), path, elements, sample_rate_hz);
 }
 
 }  // namespace valvetrain_hil::config

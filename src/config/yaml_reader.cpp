@@ -1,10 +1,33 @@
 #include "yaml_reader.h"
 
+#include "valvetrain_hil/config/engine_loader.h"
+
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 
 namespace valvetrain_hil::config::detail {
+
+std::string read_config_text(const std::string& path) {
+  const auto fail = [&](const std::string& text) {
+    ConfigMessage m;
+    m.file = path;
+    m.text = text;
+    throw ConfigError({m});
+  };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot open the file for reading");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) fail("cannot read the file (is it a directory?)");
+  if (static_cast<std::size_t>(size) > kMaxConfigBytes)
+    fail("file is " + std::to_string(size) + " bytes (expected at most " + std::to_string(kMaxConfigBytes) + ")");
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in.read(text.data(), size)) fail("cannot read the file");
+  return text;
+}
 
 namespace {
 /// yaml-cpp parses nesting by recursion (its guard stops the parser at 2000 levels, but building

@@ -33,6 +33,10 @@ class Diagnostics {
   std::vector<ConfigMessage> warnings_;
 };
 
+/// A configuration file's whole text, at most kMaxConfigBytes (engine_loader.h).
+/// @throws ConfigError naming the file: missing, a directory, unreadable, too large
+std::string read_config_text(const std::string& path);
+
 /// The document of a file's text: its nesting checked first (no deeper than 64 levels: yaml-cpp
 /// recurses), then parsed. @throws ConfigError with the place of a syntax error
 YAML::Node parse_document(const std::string& text, Diagnostics& diag);

@@ -142,6 +142,9 @@ struct RealtimeModel::Element {
   CamTappetResult<double> lub{};
   CamLift lift;
   double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
+  // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
+  bool engaged = true, engage_request = true;
+  double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
 };
 
 RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
@@ -352,6 +355,12 @@ void RealtimeModel::set_oil_temperature(double temperature_K) {
   for (auto& el : elements_) el.contact.viscosity_Pa_s = eta;
 }
 
+void RealtimeModel::set_engaged(std::size_t element, bool engaged) {
+  elements_.at(element).engage_request = engaged;
+}
+
+bool RealtimeModel::engaged(std::size_t element) const { return elements_.at(element).engaged; }
+
 void RealtimeModel::restart(double t, const DriveState& drive) {
   speed_ = SpeedProfile::constant(drive.speed_rad_s, drive.angle_rad - drive.speed_rad_s * t);
   speed_.reserve_for_commands();
@@ -385,6 +394,11 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     const double wn_rate = el.cos_a * s.wy_rate[j] + el.sin_a * s.wz_rate[j];
     // Linearised: every lobe at its centre, the input at rest (the reference's modal analysis).
     el.lift = el.profile->at(linearising_ ? s.phi[j] : drive.angle_rad + s.phi[j] - el.lobe_centre_rad, el.profile_hint);
+    // A lifter switches only unloaded, on the base circle (lift below a micron); disengaged,
+    // the tappet sees the base circle whatever the lobe does.
+    if (el.engaged != el.engage_request && std::abs(el.lift.lift_m) < 1e-6) el.engaged = el.engage_request;
+    el.cam_lift_m = el.lift.lift_m;
+    if (!el.engaged) el.lift = CamLift{};
     el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + s.phi_rate[j];
     el.u = el.lift.lift_m + wn;
     el.u_dot = quasi_static_ ? 0.0 : el.lift.velocity_m_rad * el.w_local + wn_rate;
@@ -718,7 +732,7 @@ void RealtimeModel::output(Sample& out) {
     const double* eta_dot = v_.data() + el.offset;
     double probe[Element::kProbes];
     m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
-    o.lift_kin_m = el.lift.lift_m;
+    o.lift_kin_m = el.cam_lift_m;
     o.tappet_disp_m = probe[Element::kTappetDisp];
     o.normal_force_N = el.forces.contact_N[0];
     o.friction_force_N = el.lub.friction_force;

@@ -1,25 +1,59 @@
 #include "valvetrain_hil/runtime/can_bridge.h"
 
+#include "valvetrain_hil/runtime/clocks.h"
+
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace valvetrain_hil::runtime {
 
-CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions o,
-                     std::function<void(const can::CanFrame&, bool)> log)
+CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions o, CanLog log)
     : loop_(loop), speed_(speed), bus_(bus), options_(o), log_(std::move(log)),
       encoder_(loop.layout(), o.profile.kind), torque_(o.torque, o.profile.rates.cam_state_hz), bench_(o.bench_speed),
-      cadence_(can_cadence(o.profile, loop.options().sample_rate_hz)) {
+      cadence_(can_cadence(o.profile, loop.options().sample_rate_hz)), phase_(o.phase_lock_options),
+      faults_(o.profile.kind, o.fault_seed) {
   decimators_.assign(loop.layout().element_names.size(), Decimator::anti_alias(cadence_.accel_decimation));
   pending_.reserve(kPendingCapacity);
 }
 
-bool CanBridge::try_send(const can::CanFrame& f) {
+void CanBridge::schedule_faults(const config::Scenario& scenario) {
+  for (const auto& a : scenario.actions) {
+    if (a.kind != config::ScenarioActionKind::Fault) continue;
+    try {
+      faults_.schedule(a.fault, a.at, a.where);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(a.where + ": " + e.what());
+    }
+  }
+}
+
+void CanBridge::inject(const config::OutputFaultSpec& fault, const std::string& origin) {
+  (void)fault_frame_id(fault, options_.profile.kind);  // refuse it here, on the caller's thread
+  std::lock_guard<std::mutex> lock(inject_mutex_);
+  injections_.emplace_back(fault, origin);
+}
+
+std::vector<OutputFaultInjector::Event> CanBridge::fault_events() const {
+  std::lock_guard<std::mutex> lock(events_mutex_);
+  return events_;
+}
+
+void CanBridge::take_fault_events() {
+  const auto fresh = faults_.take_events();
+  if (fresh.empty()) return;
+  for (const auto& e : fresh)
+    if (log_.note) log_.note(e.model_time_s, e.wall_time_s, e.text);
+  std::lock_guard<std::mutex> lock(events_mutex_);
+  events_.insert(events_.end(), fresh.begin(), fresh.end());
+}
+
+bool CanBridge::try_send(const can::CanFrame& f, const char* fault) {
   switch (bus_.send(f)) {
     case can::SendResult::Sent:
       ++counts_.sent;
       if (bus_state_ == can::BusState::BusOff) bus_state_ = can::BusState::Active;  // it is sending again
-      if (log_) log_(f, true);
+      if (log_.frame) log_.frame(f, true, fault);
       return true;
     case can::SendResult::Backpressure: ++counts_.backpressure; return false;
     case can::SendResult::Down: ++counts_.bus_down; return false;
@@ -33,14 +67,27 @@ void CanBridge::flush_pending() {
     auto best = pending_.begin();
     for (auto it = pending_.begin(); it != pending_.end(); ++it)
       if (it->priority > best->priority || (it->priority == best->priority && it->order < best->order)) best = it;
-    if (!try_send(best->frame)) return;
+    if (!try_send(best->frame, best->fault)) return;
     pending_.erase(best);
   }
 }
 
 void CanBridge::send(const can::CanFrame& f, Priority p) {
+  faults_.process(f, [&](const can::CanFrame& out, const char* fault, bool sendit) {
+    if (fault) ++(sendit ? counts_.faulted : counts_.withheld);
+    if (sendit) {
+      enqueue(out, p, fault);
+    } else if (log_.note) {
+      char text[96];
+      std::snprintf(text, sizeof text, "%s: frame 0x%03X withheld", fault, static_cast<unsigned>(out.id));
+      log_.note(sample_t_, realtime_s(), text);
+    }
+  });
+}
+
+void CanBridge::enqueue(const can::CanFrame& f, Priority p, const char* fault) {
   flush_pending();
-  if (pending_.empty() && try_send(f)) return;
+  if (pending_.empty() && try_send(f, fault)) return;
   // Refused: keep it for later; when the queue is full the oldest frame of the lowest priority
   // below this one makes room, else this frame is the one given up.
   if (pending_.size() >= kPendingCapacity) {
@@ -53,7 +100,7 @@ void CanBridge::send(const can::CanFrame& f, Priority p) {
     if (victim == pending_.end()) return;
     pending_.erase(victim);
   }
-  pending_.push_back({f, p, pending_order_++});
+  pending_.push_back({f, p, pending_order_++, fault});
 }
 
 void CanBridge::receive(double now_s) {
@@ -64,15 +111,27 @@ void CanBridge::receive(double now_s) {
   // would back up into the ring); what is left is taken at the next call.
   for (std::size_t n = 0; n < kMaxFramesPerReceive && bus_.receive(f); ++n) {
     ++counts_.received;
-    if (log_) log_(f, false);
+    if (log_.frame) log_.frame(f, false, nullptr);
     if (f.error_frame) {
       on_error_frame(f);
       continue;
     }
     if (BenchFrameDecoder::is_speed(f)) {
       bench_.on_frame(f);
-      if (bench_.state() == BenchSpeedInput::State::Fresh) speed_.command(SpeedSource::Can, bench_.cam_speed_rad_s());
+      // While the phase lock commands, the bench speed is its fallback only.
+      if (bench_.state() == BenchSpeedInput::State::Fresh && !phase_commanding_)
+        speed_.command(SpeedSource::Can, bench_.cam_speed_rad_s());
     }
+    if (options_.phase_lock && BenchFrameDecoder::is_angle(f)) {
+      BenchAngle a;
+      if (command_decoder_.angle(f, a) == RxVerdict::Ok && a.valid) {
+        ++counts_.angles;
+        phase_.on_angle(f.receive_time_s, a.cam_angle_rad);
+      } else {
+        ++counts_.angles_rejected;
+      }
+    }
+    if (BenchFrameDecoder::is_bench_status(f)) on_bench_status(f);
     BenchCommand c;
     if (BenchFrameDecoder::is_command(f) && command_decoder_.command(f, c) == RxVerdict::Ok) {
       ++counts_.commands;
@@ -84,14 +143,14 @@ void CanBridge::receive(double now_s) {
   // Priority and the watchdog: the bench speed holds the command while it is fresh.
   const BenchSpeedInput::State st = bench_.poll(now_s);
   if (st != last_bench_state_) {
-    speed_.set_priority(st == BenchSpeedInput::State::Fresh, SpeedSource::Can);
-    if (st == BenchSpeedInput::State::Lost) {
+    last_bench_state_ = st;
+    update_priority();
+    if (st == BenchSpeedInput::State::Lost && !phase_commanding_) {
       if (bench_.options().fallback == BenchSpeedFallback::Stop)
         loop_.set_mode(RunMode::Paused);
       else
         speed_.command(SpeedSource::Can, bench_.fallback_speed_rad_s());
     }
-    last_bench_state_ = st;
   }
   can_degraded_ = st == BenchSpeedInput::State::Lost || bus_state_ == can::BusState::BusOff;
   // No samples (paused, held on a solver error, stalled): the status frame goes on by the wall
@@ -104,6 +163,37 @@ void CanBridge::receive(double now_s) {
   snapshot_.bench_state = st;
   snapshot_.degraded = can_degraded_;
   snapshot_.bus_state = bus_state_;
+  snapshot_.phase_state = phase_.state();
+  snapshot_.phase = phase_.last();
+  snapshot_.phase_counts = phase_.counts();
+  snapshot_.bench_tracked_speed_rad_s = phase_.bench_speed_rad_s();
+  snapshot_.bench_status = bench_status_;
+  snapshot_.faults_active = faults_.any_active();
+}
+
+void CanBridge::update_priority() {
+  const bool on = phase_commanding_ || last_bench_state_ == BenchSpeedInput::State::Fresh;
+  if (on == priority_on_) return;
+  priority_on_ = on;
+  speed_.set_priority(on, SpeedSource::Can);
+}
+
+void CanBridge::on_bench_status(const can::CanFrame& f) {
+  BenchStatus b;
+  if (command_decoder_.bench_status(f, b) != RxVerdict::Ok) return;
+  ++counts_.bench_status;
+  const bool alarm = b.heartbeat_lost || b.bad_crc || b.counter || b.cam_state_late;
+  if (alarm) ++counts_.bench_alarms;
+  if (log_.note && (alarm != bench_alarm_ || b.heartbeat_lost != bench_status_.heartbeat_lost ||
+                    b.bad_crc != bench_status_.bad_crc || b.counter != bench_status_.counter ||
+                    b.cam_state_late != bench_status_.cam_state_late)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "bench_status: heartbeat_lost %d bad_crc %d counter %d cam_state_late %d (%u checked, %u faults)",
+                  b.heartbeat_lost, b.bad_crc, b.counter, b.cam_state_late, b.frames_checked, b.faults_seen);
+    log_.note(sample_t_, f.receive_time_s, text);
+  }
+  bench_alarm_ = alarm;
+  bench_status_ = b;
 }
 
 void CanBridge::on_error_frame(const can::CanFrame& f) {
@@ -160,6 +250,35 @@ void CanBridge::send_status() {
 void CanBridge::on_sample(const StampedSample& slot) {
   const model::Sample& s = slot.sample;
   const std::uint64_t i = slot.index;
+  sample_t_ = s.time_s;
+  const double cycles = cycles_.update(s.cam_angle_rad);
+  {
+    std::lock_guard<std::mutex> lock(inject_mutex_);
+    for (const auto& [spec, origin] : injections_) faults_.schedule(spec, {s.time_s, false}, origin);
+    injections_.clear();
+  }
+  if (faults_.scheduled() > 0) {
+    faults_.advance(s.time_s, cycles, realtime_s(), [&](const can::CanFrame& f, const char* fault, bool) {
+      ++counts_.faulted;
+      enqueue(f, kAccel, fault);  // filler and delayed frames: below everything else
+    });
+    take_fault_events();
+  }
+  if (options_.phase_lock && i % static_cast<std::uint64_t>(cadence_.cam_state) == 0) {
+    const PhaseLock::Output out = phase_.update(realtime_s(), s.cam_angle_rad, slot.stamp_origin_s + s.time_s);
+    const bool was = phase_commanding_;
+    phase_commanding_ = out.commanding;
+    if (out.commanding) {
+      update_priority();
+      speed_.command(SpeedSource::Can, out.speed_rad_s);
+    } else if (was) {
+      // Lost: speed following at the bench's last tracked speed (a fresh bench_speed frame
+      // takes over from here as without the lock).
+      speed_.command(SpeedSource::Can, bench_.state() == BenchSpeedInput::State::Fresh ? bench_.cam_speed_rad_s()
+                                                                                         : out.speed_rad_s);
+      update_priority();
+    }
+  }
   if (i % static_cast<std::uint64_t>(cadence_.cam_state) == 0) {
     const PacedStatus st = loop_.status();
     const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
@@ -170,7 +289,18 @@ void CanBridge::on_sample(const StampedSample& slot) {
   }
   if (i % static_cast<std::uint64_t>(cadence_.contact) == 0)
     for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
-  if (i % static_cast<std::uint64_t>(cadence_.status) == 0) send_status();
+  if (i % static_cast<std::uint64_t>(cadence_.status) == 0) {
+    send_status();
+    if (options_.phase_lock) {
+      CanPhaseLock p;
+      p.state = static_cast<std::uint8_t>(phase_.state());
+      p.reindexes = phase_.counts().reindexes;
+      p.phase_error_rad = phase_.last().phase_error_rad;
+      p.correction_rad_s = phase_.last().correction_rad_s;
+      p.bench_speed_rad_s = phase_.bench_speed_rad_s();
+      send(encoder_.phase_lock(p), kContact);
+    }
+  }
   for (std::size_t k = 0; k < s.elements.size(); ++k) {
     double a = 0.0;
     can::CanFrame f;

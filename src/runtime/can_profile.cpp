@@ -63,6 +63,11 @@ BusLoad bus_load(const CanProfile& p, std::size_t elements) {
   rows.push_back({"vt_status", 8, p.rates.status_hz});
   rows.push_back({"bench_speed", 8, p.rates.bench_speed_hz});
   rows.push_back({"bench_command", 8, p.rates.bench_command_hz});
+  // Only with the phase lock on (CanRates): the bench's angle frames and our lock report.
+  if (p.rates.bench_angle_hz > 0.0) {
+    rows.push_back({"bench_angle", 8, p.rates.bench_angle_hz});
+    rows.push_back({"vt_phase_lock", 8, p.rates.status_hz});
+  }
   BusLoad out;
   for (const Row& r : rows) {
     const FrameBits b = frame_bits(p.kind, r.bytes);

@@ -4,6 +4,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cerrno>
@@ -62,6 +63,106 @@ PacedSimulation::PacedSimulation(std::unique_ptr<Simulation> sim, SpeedArbiter& 
   mode_.store(o.mode);
   local_.period_s = period_s_;
   local_.live_speed = true;
+  command_target_rad_s_ = speed.current().speed_rad_s;
+  command_ramp_rad_s2_ = o.speed_ramp_rad_s2;
+}
+
+void PacedSimulation::set_scenario(const config::Scenario& scenario) {
+  if (running_.load()) throw std::logic_error("set_scenario after start()");
+  by_time_.clear();
+  by_cycle_.clear();
+  for (std::size_t k = 0; k < scenario.actions.size(); ++k) {
+    const auto& a = scenario.actions[k];
+    using K = config::ScenarioActionKind;
+    if (a.kind == K::Fault) continue;
+    LoopAction l;
+    l.kind = a.kind;
+    l.at = a.at.value;
+    l.index = k;
+    l.speed_rad_s = a.speed_rad_s;
+    l.ramp_rad_s2 = a.kind == K::Ramp ? a.ramp_rad_s2 : options_.speed_ramp_rad_s2;
+    l.temperature_K = a.temperature_K;
+    l.pause_ticks = static_cast<std::uint64_t>(std::llround(a.pause_s * options_.loop_rate_hz));
+    for (const auto& name : a.elements) {
+      const auto& names = layout_.element_names;
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end()) {
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        throw std::invalid_argument(a.where + ": " + name + " is not driven in this run (" + known + ")");
+      }
+      l.elements.push_back(static_cast<std::size_t>(it - names.begin()));
+    }
+    if ((a.kind == K::Deactivate || a.kind == K::Activate) && !sim_->can_deactivate())
+      throw std::invalid_argument(a.where + ": valve deactivation needs the real-time model");
+    (a.at.cycles ? by_cycle_ : by_time_).push_back(std::move(l));
+  }
+  // Stable: actions at the same moment keep their file order.
+  const auto earlier = [](const LoopAction& x, const LoopAction& y) { return x.at < y.at; };
+  std::stable_sort(by_time_.begin(), by_time_.end(), earlier);
+  std::stable_sort(by_cycle_.begin(), by_cycle_.end(), earlier);
+  next_by_time_ = next_by_cycle_ = 0;
+  scenario_size_ = scenario.actions.size();
+  applied_at_ = std::make_unique<std::atomic<double>[]>(scenario_size_);
+  for (std::size_t k = 0; k < scenario_size_; ++k) applied_at_[k].store(NAN);
+}
+
+double PacedSimulation::scenario_applied_at(std::size_t k) const {
+  return k < scenario_size_ ? applied_at_[k].load(std::memory_order_acquire) : NAN;
+}
+
+bool PacedSimulation::service_scenario() {
+  if (!reset_due_.load(std::memory_order_acquire)) return false;
+  reset();
+  reset_due_.store(false, std::memory_order_release);
+  return true;
+}
+
+void PacedSimulation::command_model(double t, double target, double ramp, SpeedSource source) {
+  local_.live_speed = sim_->command_speed(t, target, ramp);
+  local_.commanded_speed_rad_s = target;
+  local_.speed_source = source;
+  command_target_rad_s_ = target;
+  command_ramp_rad_s2_ = ramp;
+}
+
+bool PacedSimulation::apply_scenario(std::uint64_t index) {
+  const double t_next = static_cast<double>(index) / options_.sample_rate_hz;
+  const double t_now = static_cast<double>(index - 1) / options_.sample_rate_hz;
+  for (;;) {
+    LoopAction* a = nullptr;
+    if (next_by_time_ < by_time_.size() && by_time_[next_by_time_].at <= t_next + 1e-12)
+      a = &by_time_[next_by_time_++];
+    else if (next_by_cycle_ < by_cycle_.size() && by_cycle_[next_by_cycle_].at <= cycles_.cycles())
+      a = &by_cycle_[next_by_cycle_++];
+    if (!a) return true;
+    // From its own time within the step ahead (a speed command may start there), else now.
+    const bool by_time = a >= by_time_.data() && a < by_time_.data() + by_time_.size();
+    const double t = by_time ? std::max(a->at, t_now) : t_now;
+    applied_at_[a->index].store(t, std::memory_order_release);
+    using K = config::ScenarioActionKind;
+    switch (a->kind) {
+      case K::Speed:
+      case K::Ramp: command_model(t, a->speed_rad_s, a->ramp_rad_s2, SpeedSource::Scenario); break;
+      case K::OilTemperature:
+        oil_applied_K_ = a->temperature_K;
+        oil_command_K_.store(a->temperature_K, std::memory_order_relaxed);
+        local_.live_oil_temperature = sim_->set_oil_temperature(a->temperature_K);
+        local_.oil_temperature_K = a->temperature_K;
+        break;
+      case K::Deactivate:
+      case K::Activate:
+        for (std::size_t e : a->elements) sim_->set_element_engaged(e, a->kind == K::Activate);
+        break;
+      case K::Pause:
+        pause_ticks_left_ = std::max<std::uint64_t>(1, a->pause_ticks);
+        return false;
+      case K::Reset:
+        reset_due_.store(true, std::memory_order_release);
+        return false;
+      case K::Fault: break;
+    }
+  }
 }
 
 PacedSimulation::~PacedSimulation() { stop(); }
@@ -141,7 +242,7 @@ bool PacedSimulation::reset() {
   with_parked([&](Simulation& s) {
     model::DriveState drive;
     drive.angle_rad = last_angle_rad_;
-    drive.speed_rad_s = speed_.current().speed_rad_s;
+    drive.speed_rad_s = command_target_rad_s_;
     ok = s.restart(static_cast<double>(next_index_ - 1) / options_.sample_rate_hz, drive) || s.reset();
   });
   return ok;
@@ -155,7 +256,7 @@ void PacedSimulation::park_if_requested() {
   // spent parked is not model time to catch up).
   monitor_.clear_solver_error();
   local_.last_error[0] = '\0';
-  applied_speed_seq_ = ~0ull;
+  reapply_command_ = true;  // the command in force, on the model as it now stands
   anchor(monotonic_s());
   parked_.store(false, std::memory_order_release);
 }
@@ -183,6 +284,7 @@ bool PacedSimulation::produce(std::uint64_t index) {
   slot->stamp_origin_s = stamp_origin_s_;
   local_.model_speed_rad_s = slot->sample.cam_speed_rad_s;
   last_angle_rad_ = slot->sample.cam_angle_rad;
+  cycles_.update(last_angle_rad_);
   if (dropped)
     ++local_.ring_drops;
   else
@@ -201,17 +303,24 @@ void PacedSimulation::tick(double deadline_s) {
   const SpeedCommand cmd = speed_.current();
   if (cmd.sequence != applied_speed_seq_) {
     applied_speed_seq_ = cmd.sequence;
-    local_.live_speed = sim_->command_speed(model_t, cmd.speed_rad_s, options_.speed_ramp_rad_s2);
-    local_.commanded_speed_rad_s = cmd.speed_rad_s;
-    local_.speed_source = cmd.source;
+    command_model(model_t, cmd.speed_rad_s, options_.speed_ramp_rad_s2, cmd.source);
+  } else if (reapply_command_) {
+    command_model(model_t, command_target_rad_s_, command_ramp_rad_s2_, local_.speed_source);
   }
+  reapply_command_ = false;
   const double oil = oil_command_K_.load(std::memory_order_acquire);
   if (oil > 0.0 && oil != oil_applied_K_) {
     oil_applied_K_ = oil;
     local_.live_oil_temperature = sim_->set_oil_temperature(oil);
     local_.oil_temperature_K = oil;
   }
-  if (mode == RunMode::Paused || monitor_.reason() == DegradedReason::SolverError) {
+  if (pause_ticks_left_ > 0) {  // a scenario's pause: held for its ticks, then on from now
+    if (--pause_ticks_left_ == 0) anchor(monotonic_s());
+    monitor_.tick(false, 0.0);
+    return;
+  }
+  if (mode == RunMode::Paused || monitor_.reason() == DegradedReason::SolverError ||
+      reset_due_.load(std::memory_order_acquire)) {
     monitor_.tick(false, 0.0);
     return;
   }
@@ -232,6 +341,7 @@ void PacedSimulation::tick(double deadline_s) {
         sleep_until(monotonic_s() + 1e-4);  // fast mode waits for the consumer, never drops
       if (!running_.load(std::memory_order_relaxed) || park_request_.load(std::memory_order_relaxed)) break;
     }
+    if (!apply_scenario(next_index_)) break;
     if (!produce(next_index_)) break;
     ++next_index_;
   }
@@ -241,7 +351,7 @@ void PacedSimulation::tick(double deadline_s) {
 }
 
 void PacedSimulation::publish_status(double now_s) {
-  local_.mode = mode_.load(std::memory_order_relaxed);
+  local_.mode = pause_ticks_left_ > 0 ? RunMode::Paused : mode_.load(std::memory_order_relaxed);
   local_.model_time_s = static_cast<double>(next_index_ - 1) / options_.sample_rate_hz;
   local_.deadline_misses = monitor_.misses();
   local_.consecutive_misses = monitor_.consecutive_misses();
@@ -310,6 +420,7 @@ const char* to_string(SpeedSource s) {
     case SpeedSource::Topic: return "topic";
     case SpeedSource::Service: return "service";
     case SpeedSource::Can: return "can";
+    case SpeedSource::Scenario: return "scenario";
   }
   return "?";
 }

@@ -110,6 +110,11 @@ class RealtimeSimulation : public Simulation {
     model_.restart(t, drive);
     return true;
   }
+  bool set_element_engaged(std::size_t element, bool engaged) override {
+    model_.set_engaged(element, engaged);
+    return true;
+  }
+  bool can_deactivate() const override { return true; }
 
  private:
   model::RealtimeModel model_;

@@ -20,6 +20,7 @@ find_package(Threads REQUIRED)
 add_library(tsan_runtime STATIC ${ROOT}/src/runtime/can_bridge.cpp ${ROOT}/src/runtime/can_frames.cpp
   ${ROOT}/src/runtime/can_profile.cpp ${ROOT}/src/runtime/paced_simulation.cpp
   ${ROOT}/src/runtime/realtime_setup.cpp ${ROOT}/src/runtime/simulation.cpp
+  ${ROOT}/src/runtime/output_faults.cpp ${ROOT}/src/runtime/phase_lock.cpp
   ${ROOT}/src/can/in_memory_bus.cpp ${ROOT}/src/can/generated/valvetrain_hil.c)
 target_include_directories(tsan_runtime PUBLIC ${ROOT}/include ${ROOT}/src/can/generated ${ROOT}/test)
 target_link_libraries(tsan_runtime PUBLIC Eigen3::Eigen Threads::Threads

@@ -101,6 +101,12 @@ class RealtimeModel {
   /// Starts again at model time t from the quasi-static state, with the input at `drive`
   /// (angle and speed held from there): a reloaded model taking over a running one.
   void restart(double t, const DriveState& drive);
+  /// Valve deactivation (a lost-motion lifter, allocation-free): a disengaged element's tappet
+  /// no longer follows its lobe, the valve stays on its seat. The change takes effect when the
+  /// element's cam is next on its base circle (where a latching lifter switches: unloaded).
+  /// @throws std::out_of_range for an element index not in the layout
+  void set_engaged(std::size_t element, bool engaged);
+  bool engaged(std::size_t element) const;
   long steps_taken() const { return steps_; }
   long evaluations() const { return evaluations_; }
 

@@ -18,7 +18,8 @@ namespace valvetrain_hil::runtime {
 
 /// Data IDs of the protected frames (the DBC's comments).
 inline constexpr std::uint8_t kCamStateDataId = 0x01, kStatusDataId = 0x02, kCamStateClassicDataId = 0x03,
-                              kCamTimeClassicDataId = 0x04, kBenchSpeedDataId = 0x10, kBenchCommandDataId = 0x11;
+                              kCamTimeClassicDataId = 0x04, kBenchSpeedDataId = 0x10, kBenchCommandDataId = 0x11,
+                              kBenchAngleDataId = 0x12, kBenchStatusDataId = 0x13;
 
 
 /// What the status frame says.
@@ -28,6 +29,13 @@ struct CanStatus {
   std::uint8_t degraded_reason = 0;  ///< the DBC's value table
   std::uint8_t speed_source = 0;
   std::uint64_t deadline_misses = 0, solver_errors = 0, ring_drops = 0;
+};
+
+/// What the phase-lock frame (vt_phase_lock) says.
+struct CanPhaseLock {
+  std::uint8_t state = 0;  ///< PhaseLock::State
+  std::uint64_t reindexes = 0;
+  double phase_error_rad = 0.0, correction_rad_s = 0.0, bench_speed_rad_s = 0.0;
 };
 
 class CanFrameEncoder {
@@ -46,6 +54,7 @@ class CanFrameEncoder {
   CanBusKind kind() const { return kind_; }
   can::CanFrame contact(const model::Sample& s, std::size_t element) const;
   can::CanFrame status(const CanStatus& st);
+  can::CanFrame phase_lock(const CanPhaseLock& p) const;
   /// Adds one accelerometer sample of `element` (index on the accelerometer grid); true when a
   /// frame is complete in `out` (30 samples on FD, 3 on classic).
   bool accelerometer(std::size_t element, std::uint64_t index, double accel_mps2, can::CanFrame& out);
@@ -73,16 +82,29 @@ struct BenchSpeed {
   bool valid = false;
 };
 enum class BenchCommand : std::uint8_t { None = 0, Run = 1, Pause = 2, Reset = 3 };
+struct BenchAngle {
+  double cam_angle_rad = 0.0;
+  bool valid = false;
+};
+/// What a bench controller reports of our frames (bench_status).
+struct BenchStatus {
+  bool heartbeat_lost = false, bad_crc = false, counter = false, cam_state_late = false;
+  std::uint16_t frames_checked = 0, faults_seen = 0;
+};
 
 class BenchFrameDecoder {
  public:
   RxVerdict speed(const can::CanFrame& f, BenchSpeed& out);
   RxVerdict command(const can::CanFrame& f, BenchCommand& out);
+  RxVerdict angle(const can::CanFrame& f, BenchAngle& out);
+  RxVerdict bench_status(const can::CanFrame& f, BenchStatus& out);
   static bool is_speed(const can::CanFrame& f);
   static bool is_command(const can::CanFrame& f);
+  static bool is_angle(const can::CanFrame& f);
+  static bool is_bench_status(const can::CanFrame& f);
 
  private:
-  can::AliveCounterCheck speed_counter_, command_counter_;
+  can::AliveCounterCheck speed_counter_, command_counter_, angle_counter_, status_counter_;
 };
 
 }  // namespace valvetrain_hil::runtime

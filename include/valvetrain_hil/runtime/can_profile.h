@@ -24,6 +24,9 @@ struct CanRates {
   double status_hz = 10.0;
   double bench_speed_hz = 1000.0;   ///< what the bench sends (counted in the load, not sent by us)
   double bench_command_hz = 10.0;
+  /// The bench's encoder angle (bench_angle), 0 unless the phase lock is on (phase_lock.h);
+  /// vt_phase_lock then goes out at the status rate.
+  double bench_angle_hz = 0.0;
 };
 
 struct CanProfile {

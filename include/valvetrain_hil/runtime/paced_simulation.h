@@ -15,7 +15,9 @@
 // Changes that allocate (reset) run on the caller's thread while the loop is parked.
 #pragma once
 
+#include "valvetrain_hil/config/scenario.h"
 #include "valvetrain_hil/model/simulation_output.h"
+#include "valvetrain_hil/runtime/cam_cycles.h"
 #include "valvetrain_hil/runtime/latency_histogram.h"
 #include "valvetrain_hil/runtime/overload_monitor.h"
 #include "valvetrain_hil/runtime/realtime_setup.h"
@@ -30,6 +32,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace valvetrain_hil::runtime {
 
@@ -104,6 +107,20 @@ class PacedSimulation {
   /// Live oil temperature [K], applied by the loop on its next tick.
   void set_oil_temperature(double temperature_K) { oil_command_K_.store(temperature_K, std::memory_order_release); }
 
+  /// A scenario's model actions (speed, ramp, oil temperature, pause, reset, valve
+  /// deactivation), each applied by the loop before the first sample at or after its time (or
+  /// after the sample that completes its cam cycle), so that a run is reproducible; its faults
+  /// belong to the CAN bridge (CanBridge::schedule_faults). Call before start().
+  /// @throws std::invalid_argument naming the action (file:line): an element the run does not
+  ///         drive, a deactivation the model cannot do
+  void set_scenario(const config::Scenario& scenario);
+  /// A scenario's reset stops the loop at its sample until the owner's thread does it (a reset
+  /// allocates): call this from the consumer loop. True when it reset.
+  bool service_scenario();
+  /// The model time at which scenario action k (file order) was applied; NaN while it waits.
+  double scenario_applied_at(std::size_t k) const;
+  std::size_t scenario_actions() const { return scenario_size_; }
+
   SpscRing<StampedSample>& ring() { return *ring_; }
   const model::OutputLayout& layout() const { return layout_; }
   PacedStatus status() const;
@@ -117,6 +134,9 @@ class PacedSimulation {
   void park_if_requested();
   void anchor(double now_s);
   bool produce(std::uint64_t index);
+  /// Scenario actions due before sample `index`; false when one holds the loop (pause, reset).
+  bool apply_scenario(std::uint64_t index);
+  void command_model(double t, double target_rad_s, double ramp_rad_s2, SpeedSource source);
   void publish_status(double now_s);
 
   std::unique_ptr<Simulation> sim_;
@@ -138,6 +158,25 @@ class PacedSimulation {
   double last_angle_rad_ = 0.0;
   RealtimeSetupReport setup_report_;
   std::atomic<bool> started_{false};
+
+  // Scenario (built before start, read by the RT thread; applied_at_ is written by it).
+  struct LoopAction {
+    config::ScenarioActionKind kind;
+    double at = 0.0, speed_rad_s = 0.0, ramp_rad_s2 = 0.0, temperature_K = 0.0;
+    std::uint64_t pause_ticks = 0;
+    std::vector<std::size_t> elements;
+    std::size_t index = 0;  // in the scenario's actions
+  };
+  std::vector<LoopAction> by_time_, by_cycle_;  // each in order of its trigger
+  std::size_t next_by_time_ = 0, next_by_cycle_ = 0, scenario_size_ = 0;
+  std::unique_ptr<std::atomic<double>[]> applied_at_;
+  std::uint64_t pause_ticks_left_ = 0;
+  std::atomic<bool> reset_due_{false};
+  CamCycleCounter cycles_;
+  // The speed command in force, from whichever source (re-applied after the loop was parked,
+  // the restart speed of a reset).
+  double command_target_rad_s_ = 0.0, command_ramp_rad_s2_ = 0.0;
+  bool reapply_command_ = false;
 
   // Loop state (RT thread only).
   std::uint64_t next_index_ = 1;  // next sample to integrate (0 is the start, pushed at start)

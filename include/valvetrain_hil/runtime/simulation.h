@@ -42,6 +42,10 @@ class Simulation {
   /// one; allocates). False if the model cannot.
   virtual bool restart(double /*t*/, const model::DriveState& /*drive*/) { return false; }
   virtual double relative_tolerance() const { return 0.0; }
+  /// Valve deactivation of an element (RealtimeModel::set_engaged; allocation-free). False if
+  /// the model cannot.
+  virtual bool set_element_engaged(std::size_t /*element*/, bool /*engaged*/) { return false; }
+  virtual bool can_deactivate() const { return false; }
 };
 
 std::unique_ptr<Simulation> make_simulation(ModelKind kind, const model::EngineParameters& engine,

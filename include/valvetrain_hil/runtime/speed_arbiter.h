@@ -10,7 +10,9 @@
 
 namespace valvetrain_hil::runtime {
 
-enum class SpeedSource : std::uint8_t { Parameter = 0, Topic = 1, Service = 2, Can = 3 };
+/// Scenario: a scenario file's speed actions, applied by the loop itself (PacedSimulation::
+/// set_scenario), not through the arbiter; reported as the source in force.
+enum class SpeedSource : std::uint8_t { Parameter = 0, Topic = 1, Service = 2, Can = 3, Scenario = 4 };
 const char* to_string(SpeedSource s);
 
 struct SpeedCommand {
