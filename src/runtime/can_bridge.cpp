@@ -231,7 +231,19 @@ void CanBridge::poll(double now_s) {
 }
 
 void CanBridge::send_status() {
-  const PacedStatus st = loop_.status();
+  const PacedStatus p = loop_.status();
+  LoopState st;
+  st.mode = p.mode;
+  st.degraded = p.degraded;
+  st.degraded_reason = p.degraded_reason;
+  st.speed_source = p.speed_source;
+  st.deadline_misses = p.deadline_misses;
+  st.solver_errors = p.solver_errors;
+  st.ring_drops = p.ring_drops;
+  send_status(st);
+}
+
+void CanBridge::send_status(const LoopState& st) {
   CanStatus cs;
   cs.state = st.mode == RunMode::Paused ? 1 : (st.degraded_reason == DegradedReason::SolverError ? 3 : 0);
   cs.degraded = st.degraded || can_degraded_;
@@ -280,7 +292,7 @@ void CanBridge::on_sample(const StampedSample& slot) {
     }
   }
   if (i % static_cast<std::uint64_t>(cadence_.cam_state) == 0) {
-    const PacedStatus st = loop_.status();
+    const LoopState& st = slot.loop;
     const bool allowed = !st.degraded && !can_degraded_ && st.mode != RunMode::Paused &&
                          (!options_.require_bench_speed || bench_.state() == BenchSpeedInput::State::Fresh);
     const SafeTorque::Output t = torque_.update(s.drive_torque_Nm, allowed);
@@ -290,7 +302,7 @@ void CanBridge::on_sample(const StampedSample& slot) {
   if (i % static_cast<std::uint64_t>(cadence_.contact) == 0)
     for (std::size_t k = 0; k < s.elements.size(); ++k) send(encoder_.contact(s, k), kContact);
   if (i % static_cast<std::uint64_t>(cadence_.status) == 0) {
-    send_status();
+    send_status(slot.loop);
     if (options_.phase_lock) {
       CanPhaseLock p;
       p.state = static_cast<std::uint8_t>(phase_.state());

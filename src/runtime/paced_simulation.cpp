@@ -282,6 +282,14 @@ bool PacedSimulation::produce(std::uint64_t index) {
   }
   slot->index = index;
   slot->stamp_origin_s = stamp_origin_s_;
+  LoopState& ls = slot->loop;
+  ls.mode = mode_.load(std::memory_order_relaxed);
+  ls.degraded = monitor_.degraded();
+  ls.degraded_reason = monitor_.reason();
+  ls.speed_source = local_.speed_source;
+  ls.deadline_misses = monitor_.misses();
+  ls.solver_errors = local_.solver_errors;
+  ls.ring_drops = local_.ring_drops;
   local_.model_speed_rad_s = slot->sample.cam_speed_rad_s;
   last_angle_rad_ = slot->sample.cam_angle_rad;
   cycles_.update(last_angle_rad_);

@@ -8,7 +8,7 @@ import numpy as np
 
 # candump -l / -L: "(1700000000.000000) vcan0 100##0<hex>" (FD, flags nibble) or "200#<hex>".
 LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3})(##([0-9A-F])|#)([0-9A-F]*)$")
-DATA_IDS = {0x100: 0x01, 0x1F0: 0x02, 0x200: 0x10, 0x201: 0x11}
+DATA_IDS = {0x100: 0x01, 0x1F0: 0x02, 0x200: 0x10, 0x201: 0x11, 0x202: 0x12, 0x203: 0x13}
 
 
 def crc8_j1850(data_id, payload):
@@ -21,10 +21,11 @@ def crc8_j1850(data_id, payload):
 
 
 def parse_candump(text):
-    """[(stamp, interface, id, fd, data)] of every line; an unparsable line fails."""
+    """[(stamp, interface, id, fd, data)] of every line; an unparsable line fails ('#' lines
+    are comments: our marks of injected faults, which canplayer and cantools skip too)."""
     frames = []
     for line in text.splitlines():
-        if not line.strip():
+        if not line.strip() or line.startswith("#"):
             continue
         m = LINE.match(line)
         assert m, f"not a candump -l line: {line!r}"

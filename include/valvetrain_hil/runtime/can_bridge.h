@@ -141,7 +141,8 @@ class CanBridge {
   bool can_degraded_ = false;
   can::BusState bus_state_ = can::BusState::Active;
   void on_error_frame(const can::CanFrame& f);
-  void send_status();  ///< from the loop's status, now
+  void send_status();  ///< from the loop's status, now (no samples flow)
+  void send_status(const LoopState& st);
   double now_s_ = 0.0, last_status_wall_s_ = NAN;  // poll()'s clock
   mutable std::mutex snapshot_mutex_;
   Snapshot snapshot_;

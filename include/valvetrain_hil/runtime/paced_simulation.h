@@ -52,12 +52,23 @@ struct PacedOptions {
   RealtimeSetupRequest realtime;
 };
 
-/// One sample on the ring: the model's sample, its index on the grid and the wall-clock
-/// (CLOCK_REALTIME) time of model time zero for its stamp.
+/// The loop's state as it produced a sample (what the CAN status frame says of that sample:
+/// taken with the sample, so a run's frames do not depend on when the consumer reads them).
+struct LoopState {
+  RunMode mode = RunMode::Realtime;
+  bool degraded = false;
+  DegradedReason degraded_reason = DegradedReason::None;
+  SpeedSource speed_source = SpeedSource::Parameter;
+  std::uint64_t deadline_misses = 0, solver_errors = 0, ring_drops = 0;
+};
+
+/// One sample on the ring: the model's sample, its index on the grid, the wall-clock
+/// (CLOCK_REALTIME) time of model time zero for its stamp, and the loop's state.
 struct StampedSample {
   model::Sample sample;
   std::uint64_t index = 0;
   double stamp_origin_s = 0.0;
+  LoopState loop;
 };
 
 /// What the loop reports (a consistent copy).
