@@ -19,7 +19,7 @@ add_message_files(FILES
   CamState.msg CamContact.msg CamContactArray.msg ValveTrainMotion.msg
   ValveTrainMotionArray.msg CamshaftState.msg AccelerometerBatch.msg SimulationMetadata.msg
   SimulatorStatus.msg ComparisonReport.msg)
-add_service_files(FILES SetSpeed.srv Reload.srv)
+add_service_files(FILES SetSpeed.srv Reload.srv RunScenario.srv InjectFault.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
@@ -202,6 +202,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/rostest/simulator_fast.test DEPENDENCIES simulator_node)
   add_rostest(test/rostest/bench_missing_interface.test DEPENDENCIES simulator_node)
   add_rostest(test/rostest/compare.test DEPENDENCIES simulator_node comparison_node)
+  add_rostest(test/rostest/scenario.test DEPENDENCIES simulator_node)
   catkin_add_gtest(test_bench_interface test/test_bench_interface.cpp)
   target_link_libraries(test_bench_interface vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_can_bridge test/test_can_bridge.cpp)

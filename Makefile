@@ -36,7 +36,8 @@ EXPECTED_RESULTS = $(patsubst test/%.cpp,gtest-%.xml,$(wildcard test/test_*.cpp)
   rostest-test_rostest_simulator_node.xml rosunit-simulator_node_topics.xml \
   rostest-test_rostest_simulator_fast.xml rosunit-simulator_fast_topics.xml \
   rostest-test_rostest_bench_missing_interface.xml rosunit-bench_missing_interface.xml \
-  rostest-test_rostest_compare.xml rosunit-comparison_report.xml
+  rostest-test_rostest_compare.xml rosunit-comparison_report.xml \
+  rostest-test_rostest_scenario.xml rosunit-simulator_scenario.xml
 
 # The libFuzzer targets (test/fuzz), with clang, ASan and UBSan, in their own tree.
 FUZZ_BUILD = build-fuzz

@@ -21,6 +21,12 @@ uint64 can_frames_sent
 uint64 can_frames_taken        # can/interface "memory": frames its far end has taken (make soak)
 uint64 can_backpressure        # sends refused by a full transmit queue (counted, not fatal)
 uint64 can_bad_frames          # bench frames with a bad CRC, counter or length (ignored)
+string phase_lock              # off, locking, locked, lost (~can/phase_lock; README, "Phase lock to the bench")
+float64 phase_error_rad        # bench angle minus model angle at the same instant
+uint64 phase_reindexes         # bench angle jumps taken as an encoder re-index
+string scenario_file           # the scenario running (~scenario_file, ~run_scenario); empty: none
+uint64 fault_events            # injected output faults' starts and ends so far (the node's log has each)
+bool faults_active             # an injected output fault is active now
 uint64 ring_drops              # samples the publisher thread could not take in time
 float64 model_time_s
 float64 real_time_factor       # model time over wall time since start

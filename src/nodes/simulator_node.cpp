@@ -2,7 +2,9 @@
 // samples published on the simulator's topics (ros_glue::MessageStream) by a publisher thread,
 // live speed from a topic or a service, status and /diagnostics. Settings are private
 // parameters; the engine is the YAML file named by ~config_file, read by the CLI's loader.
+#include "valvetrain_hil/InjectFault.h"
 #include "valvetrain_hil/Reload.h"
+#include "valvetrain_hil/RunScenario.h"
 #include "valvetrain_hil/SetSpeed.h"
 #include "valvetrain_hil/SimulatorStatus.h"
 #include "valvetrain_hil/config/engine_loader.h"
@@ -15,6 +17,7 @@
 #include "valvetrain_hil/config/sensor_loader.h"
 #include "valvetrain_hil/ros/sensor_stream.h"
 #include "valvetrain_hil/can/socketcan_bus.h"
+#include "valvetrain_hil/config/scenario.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
 #include "valvetrain_hil/runtime/clocks.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
@@ -26,6 +29,7 @@
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <memory>
@@ -152,6 +156,18 @@ class SimulatorNode {
     services_.push_back(nh_.advertiseService("set_speed", &SimulatorNode::on_set_speed, this));
     services_.push_back(nh_.advertiseService("reset", &SimulatorNode::on_reset, this));
     services_.push_back(nh_.advertiseService("pause", &SimulatorNode::on_pause, this));
+    services_.push_back(nh_.advertiseService("run_scenario", &SimulatorNode::on_run_scenario, this));
+    services_.push_back(nh_.advertiseService("inject_fault", &SimulatorNode::on_inject_fault, this));
+    bench_angle_sub_ = nh_.subscribe("bench_angle", 100, &SimulatorNode::on_bench_angle, this);
+    for (const auto& cam : loaded.engine.cams) engine_elements_.push_back(cam.name);
+    // A scenario from the start (~scenario_file): its model actions from model time 0, its
+    // faults once the CAN side is open.
+    if (const std::string file = pnh_.param<std::string>("scenario_file", ""); !file.empty()) {
+      scenario_ = std::make_unique<config::Scenario>(config::load_scenario_file(file, engine_elements_));  // ConfigError: refused
+      scenario_origin_ = loop_->set_scenario(*scenario_);  // invalid_argument: refused, naming the action
+      scenario_file_ = file;
+      ROS_INFO("scenario %s: %zu action(s) from model time 0", file.c_str(), scenario_->actions.size());
+    }
 
     prov_ = output::make_provenance(layout, config_file, loaded.content_sha256, loaded.engine.name,
                                     o.sample_rate_hz, integrator);
@@ -175,12 +191,22 @@ class SimulatorNode {
       can_options_.bench_speed.fallback = runtime::BenchSpeedFallback::Stop;
     else if (fallback != "ramp_to_zero")
       throw std::runtime_error("~can/fallback '" + fallback + "' is not one of: hold_last, ramp_to_zero, stop");
+    can_options_.phase_lock = pnh_.param("can/phase_lock", false);
+    auto& pl = can_options_.phase_lock_options;
+    pl.gain_1_s = pnh_.param("can/phase_gain", pl.gain_1_s);
+    pl.integral_gain_1_s2 = pnh_.param("can/phase_integral_gain", pl.integral_gain_1_s2);
+    pl.max_correction_rad_s = pnh_.param("can/phase_max_correction_rad_s", pl.max_correction_rad_s);
+    pl.angle_latency_s = pnh_.param("can/phase_angle_latency_s", pl.angle_latency_s);
+    if (can_options_.phase_lock) can_options_.profile.rates.bench_angle_hz = 1000.0;
+    if (scenario_) can_options_.fault_seed = scenario_->seed;
     can_options_.torque.max_abs_Nm = pnh_.param("can/torque_max_Nm", can_options_.torque.max_abs_Nm);
     can_options_.torque.slew_Nm_per_s = pnh_.param("can/torque_slew_Nm_s", can_options_.torque.slew_Nm_per_s);
     can_options_.torque.bandwidth_hz = pnh_.param("can/torque_bandwidth_hz", can_options_.torque.bandwidth_hz);
     try {
       auto& p = can_options_.profile;
+      const double angle_hz = p.rates.bench_angle_hz;
       p = runtime::CanProfile::from_name(pnh_.param<std::string>("can/profile", "fd"));
+      p.rates.bench_angle_hz = angle_hz;
       p.rates.cam_state_hz = pnh_.param("can/cam_state_hz", p.rates.cam_state_hz);
       p.rates.contact_hz = pnh_.param("can/contact_hz", p.rates.contact_hz);
       p.rates.accel_hz = pnh_.param("can/accel_hz", p.rates.accel_hz);
@@ -219,6 +245,7 @@ class SimulatorNode {
     auto& ring = loop_->ring();
     double last_origin = -1.0;
     while (publishing_ && ros::ok()) {
+      loop_->service_scenario();  // a scenario's reset waits for a thread that may allocate
       const runtime::StampedSample* s = ring.consumer_slot();
       if (!s) {
         std::this_thread::sleep_for(std::chrono::microseconds(500));
@@ -256,7 +283,8 @@ class SimulatorNode {
       // A bus in memory whose far end this node drains itself (the status timer): the CAN side
       // on a host without kernel CAN (make soak); what the far end took is can_frames_taken.
       memory_bus_ = std::make_unique<can::InMemoryBus>();
-      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, memory_bus_->a(), can_options_);
+      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, memory_bus_->a(), can_options_, can_log());
+      attach_scenario_faults();
       bridge_ready_.store(true, std::memory_order_release);
       can_state_ = "open";
       ROS_INFO("CAN: in memory (frames of config/valvetrain_hil.dbc, taken by the node itself)");
@@ -264,11 +292,12 @@ class SimulatorNode {
     }
     try {
       can::SocketCanOptions co;
-      co.receive_ids = {0x200, 0x201};  // bench_speed, bench_command (config/valvetrain_hil.dbc)
+      co.receive_ids = {0x200, 0x201, 0x202, 0x203};  // bench_speed, _command, _angle, _status (the DBC)
       co.fd = can_options_.profile.kind == runtime::CanBusKind::Fd;
       auto bus = std::make_unique<can::SocketCanBus>(can_interface_, co);
       bus_ = std::move(bus);
-      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, *bus_, can_options_);
+      bridge_ = std::make_unique<runtime::CanBridge>(*loop_, *speed_, *bus_, can_options_, can_log());
+      attach_scenario_faults();
       bridge_ready_.store(true, std::memory_order_release);
       can_state_ = "open";
       ROS_INFO("CAN: %s open (CAN FD, frames of config/valvetrain_hil.dbc)", can_interface_.c_str());
@@ -277,6 +306,115 @@ class SimulatorNode {
         ROS_ERROR("CAN unavailable, ROS outputs go on: %s", e.what());
       can_state_ = std::string("unavailable: ") + e.what();
     }
+  }
+
+  /// The bridge's notes (fault windows, withheld frames, the bench controller's alarms) in the
+  /// node's log; withheld frames at debug level (there can be many).
+  runtime::CanLog can_log() {
+    runtime::CanLog log;
+    log.note = [](double model_t, double wall_t, const std::string& text) {
+      if (text.find(" withheld") != std::string::npos)
+        ROS_DEBUG("t = %.6f s (wall %.6f): %s", model_t, wall_t, text.c_str());
+      else
+        ROS_INFO("t = %.6f s (wall %.6f): %s", model_t, wall_t, text.c_str());
+    };
+    return log;
+  }
+  void attach_scenario_faults() {
+    if (!scenario_) return;
+    try {
+      bridge_->schedule_faults(*scenario_, scenario_origin_);
+    } catch (const std::invalid_argument& e) {
+      ROS_ERROR("scenario %s: its faults are not injected: %s", scenario_file_.c_str(), e.what());
+    }
+  }
+  bool has_faults(const config::Scenario& s) const {
+    for (const auto& a : s.actions)
+      if (a.kind == config::ScenarioActionKind::Fault) return true;
+    return false;
+  }
+  bool on_run_scenario(RunScenario::Request& q, RunScenario::Response& r) {
+    try {
+      auto next = std::make_unique<config::Scenario>(config::load_scenario_file(q.scenario_file, engine_elements_));
+      if (has_faults(*next) && !bridge_ready_.load())
+        throw std::runtime_error("the scenario injects output faults and the CAN side is not open (~can/interface; "
+                                 "`memory` needs no bus)");
+      if (bridge_ready_.load()) {  // check its faults before anything runs
+        runtime::OutputFaultInjector check(can_options_.profile.kind);
+        for (const auto& a : next->actions)
+          if (a.kind == config::ScenarioActionKind::Fault) try {
+              check.schedule(a.fault, a.at, a.where);
+            } catch (const std::invalid_argument& e) {
+              throw std::runtime_error(a.where + ": " + e.what());
+            }
+      }
+      const auto origin = loop_->set_scenario(*next);
+      if (bridge_ready_.load()) bridge_->schedule_faults(*next, origin);
+      std::lock_guard<std::mutex> lock(scenario_mutex_);
+      scenario_ = std::move(next);
+      scenario_origin_ = origin;
+      scenario_file_ = q.scenario_file;
+      r.success = true;
+      r.message = "scenario " + q.scenario_file + " from model time " + std::to_string(origin.model_time_s) + " s";
+      ROS_INFO("%s", r.message.c_str());
+    } catch (const config::ConfigError& e) {
+      r.success = false;
+      for (const auto& m : e.messages()) r.message += (r.message.empty() ? "" : "\n") + m.format();
+    } catch (const std::exception& e) {
+      r.success = false;
+      r.message = e.what();
+    }
+    if (!r.success) ROS_WARN("run_scenario refused, nothing changed: %s", r.message.c_str());
+    return true;
+  }
+  bool on_inject_fault(InjectFault::Request& q, InjectFault::Response& r) {
+    r.success = false;
+    const auto& names = config::output_fault_names();
+    const auto it = std::find(names.begin(), names.end(), q.fault);
+    if (it == names.end()) {
+      std::string known;
+      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      r.message = "fault '" + q.fault + "' is not one of: " + known;
+      return true;
+    }
+    if (!bridge_ready_.load()) {
+      r.message = "the CAN side is not open (~can/interface)";
+      return true;
+    }
+    config::OutputFaultSpec f;
+    f.kind = static_cast<config::OutputFaultKind>(it - names.begin());
+    f.frame = q.frame;
+    if (q.duration_s > 0.0) f.duration = {q.duration_s, false};
+    if (q.rate > 0.0) f.rate = std::min(1.0, q.rate);
+    f.once = q.once;
+    f.delay_s = 1e-3 * q.delay_ms;
+    if (q.length > 0) f.length = q.length;
+    f.load = q.load;
+    if (f.kind == config::OutputFaultKind::Delay && !(f.delay_s > 0.0)) {
+      r.message = "a delay fault needs delay_ms > 0";
+      return true;
+    }
+    if (f.kind == config::OutputFaultKind::BusLoad && !(f.load > 0.0 && f.load < 1.0)) {
+      r.message = "a bus_load fault needs load in (0, 1)";
+      return true;
+    }
+    try {
+      bridge_->inject(f, "inject_fault service");
+      r.success = true;
+      r.message = "fault " + q.fault + " from the next sample on";
+    } catch (const std::invalid_argument& e) {
+      r.message = e.what();
+    }
+    return true;
+  }
+  void on_bench_angle(const CamState::ConstPtr& m) {
+    if (!can_options_.phase_lock || !bridge_ready_.load()) {
+      ROS_WARN_THROTTLE(10, "bench_angle ignored: the phase lock runs on the CAN side (~can/phase_lock true and "
+                             "~can/interface, `memory` needs no bus)");
+      return;
+    }
+    if (!std::isfinite(m->angle)) return;
+    bridge_->take_bench_angle(m->header.stamp.toSec(), std::fmod(m->angle, 2 * M_PI));
   }
 
   void on_oil_temperature(const std_msgs::Float64::ConstPtr& m) {
@@ -385,6 +523,15 @@ class SimulatorNode {
       m.can_frames_sent = snap.counts.sent;
       m.can_backpressure = snap.counts.backpressure;
       m.can_bad_frames = snap.bench.bad_crc + snap.bench.bad_counter + snap.bench.wrong_length;
+      m.phase_lock = can_options_.phase_lock ? runtime::to_string(snap.phase_state) : "off";
+      m.phase_error_rad = snap.phase.phase_error_rad;
+      m.phase_reindexes = snap.phase_counts.reindexes;
+      m.fault_events = bridge_->fault_events().size();
+      m.faults_active = snap.faults_active;
+    }
+    {
+      std::lock_guard<std::mutex> lock(scenario_mutex_);
+      m.scenario_file = scenario_file_;
     }
     m.ring_drops = st.ring_drops;
     m.model_time_s = st.model_time_s;
@@ -462,6 +609,13 @@ class SimulatorNode {
   std::unique_ptr<runtime::CanBridge> bridge_;
   std::atomic<bool> bridge_ready_{false};
   int since_receive_ = 0, can_retry_ticks_ = 0;
+  // Scenario (~scenario_file at start, ~run_scenario later); its file name is read by the status timer.
+  std::vector<std::string> engine_elements_;
+  std::unique_ptr<config::Scenario> scenario_;
+  config::ScenarioTime::Origin scenario_origin_;
+  std::string scenario_file_;
+  std::mutex scenario_mutex_;
+  ros::Subscriber bench_angle_sub_;
   ros::Subscriber oil_sub_;
   ros::Publisher status_pub_, metadata_pub_;
   ros::Subscriber speed_sub_;

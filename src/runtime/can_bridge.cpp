@@ -17,21 +17,33 @@ CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bu
   pending_.reserve(kPendingCapacity);
 }
 
-void CanBridge::schedule_faults(const config::Scenario& scenario) {
+void CanBridge::schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin) {
+  std::vector<Injection> faults;
   for (const auto& a : scenario.actions) {
     if (a.kind != config::ScenarioActionKind::Fault) continue;
     try {
-      faults_.schedule(a.fault, a.at, a.where);
+      (void)fault_frame_id(a.fault, options_.profile.kind);  // refused here, on the caller's thread
+      OutputFaultInjector check(options_.profile.kind);
+      check.schedule(a.fault, a.at, a.where);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(a.where + ": " + e.what());
     }
+    faults.push_back({a.fault, a.at.after(origin), a.where, scenario.seed});
   }
+  std::lock_guard<std::mutex> lock(inject_mutex_);
+  injections_.insert(injections_.end(), faults.begin(), faults.end());
 }
 
 void CanBridge::inject(const config::OutputFaultSpec& fault, const std::string& origin) {
-  (void)fault_frame_id(fault, options_.profile.kind);  // refuse it here, on the caller's thread
+  OutputFaultInjector check(options_.profile.kind);
+  check.schedule(fault, {}, origin);  // refused here, on the caller's thread
   std::lock_guard<std::mutex> lock(inject_mutex_);
-  injections_.emplace_back(fault, origin);
+  injections_.push_back({fault, std::nullopt, origin, options_.fault_seed});
+}
+
+void CanBridge::take_bench_angle(double stamp_s, double angle_rad) {
+  std::lock_guard<std::mutex> lock(inject_mutex_);
+  if (angles_.size() < 4096) angles_.emplace_back(stamp_s, angle_rad);
 }
 
 std::vector<OutputFaultInjector::Event> CanBridge::fault_events() const {
@@ -139,6 +151,14 @@ void CanBridge::receive(double now_s) {
       if (c == BenchCommand::Pause) loop_.set_mode(RunMode::Paused);
       if (c == BenchCommand::Reset) loop_.reset();
     }
+  }
+  if (options_.phase_lock) {
+    std::lock_guard<std::mutex> lock(inject_mutex_);
+    for (const auto& [stamp, angle] : angles_) {
+      ++counts_.angles;
+      phase_.on_angle(stamp, angle);
+    }
+    angles_.clear();
   }
   // Priority and the watchdog: the bench speed holds the command while it is fresh.
   const BenchSpeedInput::State st = bench_.poll(now_s);
@@ -266,7 +286,8 @@ void CanBridge::on_sample(const StampedSample& slot) {
   const double cycles = cycles_.update(s.cam_angle_rad);
   {
     std::lock_guard<std::mutex> lock(inject_mutex_);
-    for (const auto& [spec, origin] : injections_) faults_.schedule(spec, {s.time_s, false}, origin);
+    for (const auto& j : injections_)
+      faults_.schedule(j.spec, j.at.value_or(config::ScenarioTime{s.time_s, false}), j.origin, j.seed);
     injections_.clear();
   }
   if (faults_.scheduled() > 0) {

@@ -113,6 +113,11 @@ std::uint32_t fault_frame_id(const config::OutputFaultSpec& f, CanBusKind kind) 
 }
 
 void OutputFaultInjector::schedule(const config::OutputFaultSpec& spec, config::ScenarioTime at, const std::string& where) {
+  schedule(spec, at, where, seed_);
+}
+
+void OutputFaultInjector::schedule(const config::OutputFaultSpec& spec, config::ScenarioTime at, const std::string& where,
+                                   std::uint64_t seed) {
   Window w;
   w.spec = spec;
   w.at = at;
@@ -123,7 +128,7 @@ void OutputFaultInjector::schedule(const config::OutputFaultSpec& spec, config::
     throw std::invalid_argument("wrong_length " + std::to_string(spec.length) + " bytes is no valid " +
                                 std::string(kind_ == CanBusKind::Fd ? "CAN FD" : "classic CAN") +
                                 " length (0-8, and on FD 12 16 20 24 32 48 64)");
-  std::uint64_t s = seed_ * 0x100000001B3ull + static_cast<std::uint64_t>(w.number);
+  std::uint64_t s = seed * 0x100000001B3ull + static_cast<std::uint64_t>(w.number);
   w.rng = splitmix(s);
   if (spec.kind == OutputFaultKind::BusLoad) {
     const int bytes = kind_ == CanBusKind::Fd ? 64 : 8;

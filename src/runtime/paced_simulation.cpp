@@ -67,10 +67,8 @@ PacedSimulation::PacedSimulation(std::unique_ptr<Simulation> sim, SpeedArbiter& 
   command_ramp_rad_s2_ = o.speed_ramp_rad_s2;
 }
 
-void PacedSimulation::set_scenario(const config::Scenario& scenario) {
-  if (running_.load()) throw std::logic_error("set_scenario after start()");
-  by_time_.clear();
-  by_cycle_.clear();
+config::ScenarioTime::Origin PacedSimulation::set_scenario(const config::Scenario& scenario) {
+  std::vector<LoopAction> by_time, by_cycle;
   for (std::size_t k = 0; k < scenario.actions.size(); ++k) {
     const auto& a = scenario.actions[k];
     using K = config::ScenarioActionKind;
@@ -95,16 +93,29 @@ void PacedSimulation::set_scenario(const config::Scenario& scenario) {
     }
     if ((a.kind == K::Deactivate || a.kind == K::Activate) && !sim_->can_deactivate())
       throw std::invalid_argument(a.where + ": valve deactivation needs the real-time model");
-    (a.at.cycles ? by_cycle_ : by_time_).push_back(std::move(l));
+    (a.at.cycles ? by_cycle : by_time).push_back(std::move(l));
   }
   // Stable: actions at the same moment keep their file order.
   const auto earlier = [](const LoopAction& x, const LoopAction& y) { return x.at < y.at; };
-  std::stable_sort(by_time_.begin(), by_time_.end(), earlier);
-  std::stable_sort(by_cycle_.begin(), by_cycle_.end(), earlier);
-  next_by_time_ = next_by_cycle_ = 0;
-  scenario_size_ = scenario.actions.size();
-  applied_at_ = std::make_unique<std::atomic<double>[]>(scenario_size_);
-  for (std::size_t k = 0; k < scenario_size_; ++k) applied_at_[k].store(NAN);
+  std::stable_sort(by_time.begin(), by_time.end(), earlier);
+  std::stable_sort(by_cycle.begin(), by_cycle.end(), earlier);
+  auto applied = std::make_unique<std::atomic<double>[]>(scenario.actions.size());
+  for (std::size_t k = 0; k < scenario.actions.size(); ++k) applied[k].store(NAN);
+  config::ScenarioTime::Origin origin;
+  with_parked([&](Simulation&) {
+    if (running_.load()) {
+      origin.model_time_s = static_cast<double>(next_index_ - 1) / options_.sample_rate_hz;
+      origin.cam_cycles = cycles_.cycles();
+    }
+    for (auto& l : by_time) l.at += origin.model_time_s;
+    for (auto& l : by_cycle) l.at += origin.cam_cycles;
+    by_time_ = std::move(by_time);
+    by_cycle_ = std::move(by_cycle);
+    next_by_time_ = next_by_cycle_ = 0;
+    scenario_size_ = scenario.actions.size();
+    applied_at_ = std::move(applied);
+  });
+  return origin;
 }
 
 double PacedSimulation::scenario_applied_at(std::size_t k) const {

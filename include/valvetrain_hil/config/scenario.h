@@ -21,6 +21,11 @@ namespace valvetrain_hil::config {
 struct ScenarioTime {
   double value = 0.0;
   bool cycles = false;
+  /// Where a scenario's times count from: the model time and cam cycles at which it started.
+  struct Origin {
+    double model_time_s = 0.0, cam_cycles = 0.0;
+  };
+  ScenarioTime after(const Origin& o) const { return {value + (cycles ? o.cam_cycles : o.model_time_s), cycles}; }
 };
 
 enum class OutputFaultKind : std::uint8_t {

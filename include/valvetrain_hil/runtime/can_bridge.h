@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,9 +62,13 @@ class CanBridge {
   };
   CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions options, CanLog log = {});
 
-  /// A scenario's faults, each started by the sample its time or cam cycle falls on.
+  /// A scenario's faults, each started by the sample its time or cam cycle (counted from
+  /// `origin`: PacedSimulation::set_scenario's) falls on. Any thread.
   /// @throws std::invalid_argument naming the action (file:line) for a fault it cannot inject
-  void schedule_faults(const config::Scenario& scenario);
+  void schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin = {});
+  /// A measured bench angle from elsewhere than the bus (the node's ~bench_angle topic), for
+  /// the phase lock; any thread (taken at the next receive()).
+  void take_bench_angle(double stamp_s, double angle_rad);
   /// A fault from the next sample on (any thread: a command from the node's service).
   /// @throws std::invalid_argument for a fault it cannot inject
   void inject(const config::OutputFaultSpec& fault, const std::string& origin);
@@ -157,7 +162,14 @@ class CanBridge {
   CamCycleCounter cycles_;
   double sample_t_ = 0.0;
   std::mutex inject_mutex_;
-  std::vector<std::pair<config::OutputFaultSpec, std::string>> injections_;
+  struct Injection {
+    config::OutputFaultSpec spec;
+    std::optional<config::ScenarioTime> at;  // none: now
+    std::string origin;
+    std::uint64_t seed;
+  };
+  std::vector<std::pair<double, double>> angles_;  // from take_bench_angle (inject_mutex_)
+  std::vector<Injection> injections_;
   mutable std::mutex events_mutex_;
   std::vector<OutputFaultInjector::Event> events_;
 };

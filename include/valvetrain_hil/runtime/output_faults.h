@@ -44,6 +44,9 @@ class OutputFaultInjector {
   /// sample); `where` names its origin in the events ("scenario.yaml:14", "command").
   /// @throws std::invalid_argument for a frame the fault cannot act on or a bad length
   void schedule(const config::OutputFaultSpec& spec, config::ScenarioTime at, const std::string& where);
+  /// ... with the draws of another seed (a scenario started later than the injector).
+  void schedule(const config::OutputFaultSpec& spec, config::ScenarioTime at, const std::string& where,
+                std::uint64_t seed);
   /// Windows opening and closing, delayed frames now due, filler frames: call before each
   /// sample's frames with the sample's model time and cam cycles.
   void advance(double model_time_s, double cam_cycles, double wall_time_s, const Emit& emit);

@@ -121,10 +121,12 @@ class PacedSimulation {
   /// A scenario's model actions (speed, ramp, oil temperature, pause, reset, valve
   /// deactivation), each applied by the loop before the first sample at or after its time (or
   /// after the sample that completes its cam cycle), so that a run is reproducible; its faults
-  /// belong to the CAN bridge (CanBridge::schedule_faults). Call before start().
+  /// belong to the CAN bridge (CanBridge::schedule_faults, with the same origin). Before
+  /// start() its times count from the run's start; on a running loop (parked for it) from the
+  /// model time and cam cycles it stands at, which it returns; it replaces any earlier one.
   /// @throws std::invalid_argument naming the action (file:line): an element the run does not
   ///         drive, a deactivation the model cannot do
-  void set_scenario(const config::Scenario& scenario);
+  config::ScenarioTime::Origin set_scenario(const config::Scenario& scenario);
   /// A scenario's reset stops the loop at its sample until the owner's thread does it (a reset
   /// allocates): call this from the consumer loop. True when it reset.
   bool service_scenario();
