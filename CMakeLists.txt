@@ -95,7 +95,7 @@ target_include_directories(vt_can INTERFACE $<BUILD_INTERFACE:${VT_CAN_GENERATED
 find_package(Threads REQUIRED)
 add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.cpp src/runtime/realtime_setup.cpp
   src/runtime/can_frames.cpp src/runtime/can_bridge.cpp src/runtime/can_profile.cpp src/runtime/output_faults.cpp
-  src/runtime/phase_lock.cpp)
+  src/runtime/phase_lock.cpp src/runtime/bench_controller_stub.cpp)
 target_include_directories(vt_runtime PUBLIC include)
 target_include_directories(vt_runtime PRIVATE ${VT_CAN_GENERATED})
 target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can vt_config Threads::Threads)
@@ -141,7 +141,7 @@ add_dependencies(comparison_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
-  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/can_arguments.cpp
+  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/bench_stub_command.cpp src/cli/can_arguments.cpp
   src/cli/bus_load_command.cpp src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/sensors_command.cpp
   src/cli/simulate_on_recording.cpp)
 target_compile_definitions(valvetrain PRIVATE VT_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
@@ -216,6 +216,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_output_faults vt_config vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_output_faults PRIVATE ${VT_CAN_GENERATED})
   target_compile_definitions(test_output_faults PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
+  catkin_add_gtest(test_bench_controller_stub test/test_bench_controller_stub.cpp)
+  target_link_libraries(test_bench_controller_stub vt_runtime vt_can ${GTEST_MAIN_LIBRARIES})
+  target_include_directories(test_bench_controller_stub PRIVATE ${VT_CAN_GENERATED})
   catkin_add_gtest(test_phase_lock test/test_phase_lock.cpp)
   target_link_libraries(test_phase_lock vt_runtime ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_scenario test/test_scenario.cpp)

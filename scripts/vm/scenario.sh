@@ -48,4 +48,21 @@ say "5 the classic CAN profile"
 recording classic.candump; rec=$!
 $VT --can-profile classic --duration 2 >/out/classic.txt 2>&1
 stop_recording $rec
+say "6 integration example: a scenario (speed ramp, three injected faults) against the stand-in bench controller"
+recording integration.candump; rec=$!
+$B/valvetrain bench-stub --can vcan0 --duration 30 >/out/stub.txt 2>&1 &
+stub=$!
+sleep 0.5
+$VT --scenario ramp_with_faults.yaml --log /out/integration_ours.candump --fault-log /out/integration.faults \
+  --max-backlog-ms 100000 --max-consecutive-misses 1000000 >/out/integration.txt 2>&1
+sleep 0.5
+kill $stub; wait $stub 2>/dev/null
+stop_recording $rec
+
+say "7 canplayer replays our own log, fault marks (comment lines) and all"
+recording replay.candump; rec=$!
+sleep 0.5  # candump bound before the first frame
+$B/canplayer -I /out/integration_ours.candump >/out/replay.txt 2>&1
+echo "canplayer rc $?" >>/out/replay.txt
+stop_recording $rec
 say "done"

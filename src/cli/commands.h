@@ -15,5 +15,6 @@ int run_bus_load(const std::vector<std::string>& args);
 int run_compare(const std::vector<std::string>& args);
 int run_sweep(const std::vector<std::string>& args);
 int run_sensors(const std::vector<std::string>& args);
+int run_bench_stub(const std::vector<std::string>& args);
 
 }  // namespace valvetrain_hil::cli

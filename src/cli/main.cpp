@@ -29,6 +29,8 @@ const char* kUsage =
     "                           a speed sweep: Campbell, waterfall, peaks against speed (sweep --help)\n"
     "  sensors SENSORS.yaml --config CONFIG [--response DIR]\n"
     "                           check and list virtual sensors, their frequency responses (sensors --help)\n"
+    "  bench-stub --can IFACE   a stand-in bench controller: checks our heartbeat and cam state,\n"
+    "                           answers with bench_status (bench-stub --help)\n"
     "  version                  print the version and git revision\n";
 }
 
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     if (command == "compare") return cli::run_compare(args);
     if (command == "sweep") return cli::run_sweep(args);
     if (command == "sensors") return cli::run_sensors(args);
+    if (command == "bench-stub") return cli::run_bench_stub(args);
     if (command == "version") {
       std::printf("valvetrain_hil %s (git %s)\n", output::package_version(), output::git_revision());
       return 0;

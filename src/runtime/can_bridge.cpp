@@ -176,7 +176,9 @@ void CanBridge::receive(double now_s) {
   // No samples (paused, held on a solver error, stalled): the status frame goes on by the wall
   // clock (at least every 1.5 periods), so the bus still hears that the simulator is alive and
   // why it is not running.
-  if (now_s - last_status_wall_s_ > 1.5 / options_.profile.rates.status_hz) send_status();
+  // (While samples flow, however slowly, the status goes with them: a run's frames stay the same.)
+  const double gap = 1.5 / options_.profile.rates.status_hz;
+  if (now_s - last_status_wall_s_ > gap && !(now_s - last_sample_wall_s_ <= gap)) send_status();
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_.counts = counts_;
   snapshot_.bench = bench_.counts();
@@ -283,6 +285,7 @@ void CanBridge::on_sample(const StampedSample& slot) {
   const model::Sample& s = slot.sample;
   const std::uint64_t i = slot.index;
   sample_t_ = s.time_s;
+  last_sample_wall_s_ = now_s_;
   const double cycles = cycles_.update(s.cam_angle_rad);
   {
     std::lock_guard<std::mutex> lock(inject_mutex_);

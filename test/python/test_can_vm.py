@@ -4,7 +4,10 @@ runs every scenario of scripts/vm/scenario.sh on vcan0 in one boot and hands its
 over the serial console. Here, on the host, cantools decodes the recorded bus against our DBC
 and every check is made: signals against the CSV of the same run, cycle times, counters and
 CRCs; the bench speed followed, bad frames counted, the fallback and the safe torque on loss;
-back-pressure from a tbf qdisc; the interface taken down and up, removed and re-added.
+back-pressure from a tbf qdisc; the interface taken down and up, removed and re-added; the example
+integration test: a scenario with a speed ramp and three injected faults against the stand-in
+bench controller (`valvetrain bench-stub`), the frames, faults and reactions where the scenario
+puts them, and canplayer replaying our marked log.
 
 Where qemu or the kernel package is not to be had the module is skipped, saying why, except
 with CI=true, where that is a failure."""
@@ -85,6 +88,7 @@ def vm(tmp_path_factory):
     shutil.copy(SOURCE_DIR / "scripts/vm/scenario.sh", stage / "scenario" / "run.sh")
     (stage / "scenario" / "bench_speed.log").write_text(bench_speed_log(db))
     (stage / "scenario" / "cutoff_hz").write_text(f"{CUTOFF_HZ}\n")
+    shutil.copy(SOURCE_DIR / "config/scenarios/ramp_with_faults.yaml", stage / "scenario" / "ramp_with_faults.yaml")
     out = VM_DIR / "last_results"  # kept for a look after the test (run.log: the scenario's own output)
     try:
         serial = vm_boot.boot(VM_DIR, stage, out, timeout=240)
@@ -293,3 +297,81 @@ def test_classic_profile_on_the_kernel_stack(vm):
     times = [time.decode(f[4], decode_choices=False)["model_time"] for f in frames if f[2] == time.frame_id]
     assert np.allclose(np.diff(times), 0.005, atol=1e-6)  # 200 Hz in model time
     assert abs(len(times) - c["model_time"] * 200) <= 2
+
+
+# --- 6, 7: the example integration test (README, "Testing your controller against the simulator")
+
+def integration(vm):
+    """The bus of step 6: every frame with the model time of the last cam state before it."""
+    cam = vm["db"].get_message_by_name("vt_cam_state")
+    t, out = None, []
+    for stamp, _, frame_id, _, data in parse_candump(text(vm, "integration.candump")):
+        if frame_id == 0x100 and len(data) == 12:
+            t = cam.decode(data, decode_choices=False)["model_time"]
+        out.append((stamp, t, frame_id, data))
+    return out
+
+
+def test_integration_example_frames_and_faults_where_the_scenario_puts_them(vm):
+    db, bus = vm["db"], integration(vm)
+    cam = db.get_message_by_name("vt_cam_state")
+    ours_ = [f for f in bus if f[2] < 0x200 and f[1] is not None]
+    speed = {round(t, 3): cam.decode(d, decode_choices=False)["cam_speed"] * 30 / np.pi
+             for _, t, i, d in ours_ if i == 0x100}
+    assert speed[0.25] == pytest.approx(600, abs=0.1) and speed[1.5] == pytest.approx(900, abs=0.1)
+    status_t = [t for _, t, i, _ in ours_ if i == 0x1F0]
+    assert not [t for t in status_t if 0.5 - 1e-9 <= t < 0.9 - 1e-9], "vt_status inside the heartbeat gap"
+    bad = [round(t, 3) for _, t, i, d in ours_ if i == 0x100 and d[0] != crc8_j1850(DATA_IDS[0x100], d[1:])]
+    assert bad == [round(1.2 + k * 0.001, 3) for k in range(50)]
+    frozen = {d[1] & 0x0F for _, t, i, d in ours_ if i == 0x100 and 1.6 - 1e-9 <= t < 1.65 - 1e-9}
+    assert len(frozen) == 1
+    assert "scenario ramp_with_faults: 6 fault event(s), 100 frames faulted, 4 withheld" in text(vm, "integration.txt")
+
+
+def test_integration_example_the_controller_reacts_where_it_should(vm):
+    """The stand-in controller's bench_status frames: heartbeat_lost 0.3 s after the last status
+    before the gap (its timeout) and clear after the first one after it, bad_crc and counter after
+    the first corrupted / frozen frame; within one report period (0.1 s) and the emulated CPU's
+    slack (0.15 s). No CRC or counter alarm before the first fault (a heartbeat or cam state
+    late can be: the emulated CPU stalls now and then for longer than the timeouts; that no
+    alarm rises on a clean stream is test_bench_controller_stub's)."""
+    db, bus = vm["db"], integration(vm)
+    rep = db.get_message_by_name("bench_status")
+    reports = [(stamp, rep.decode(d, decode_choices=False)) for stamp, _, i, d in bus if i == 0x203]
+    assert len(reports) > 20
+    for stamp, _, i, d in bus:
+        if i == 0x203:
+            assert d[0] == crc8_j1850(DATA_IDS[0x203], d[1:])
+    ours_ = [f for f in bus if f[2] < 0x200 and f[1] is not None]
+    first_status = next(s for s, _, i, _ in ours_ if i == 0x1F0)
+    last_before_gap = max(s for s, t, i, _ in ours_ if i == 0x1F0 and t < 0.5)
+    first_after_gap = min(s for s, t, i, _ in ours_ if i == 0x1F0 and t >= 0.9 - 1e-9)
+    first_bad = min(s for s, t, i, d in ours_ if i == 0x100 and d[0] != crc8_j1850(DATA_IDS[0x100], d[1:]))
+    first_frozen = min(s for s, t, i, _ in ours_ if i == 0x100 and t >= 1.6 + 0.001 - 1e-9)
+    slack = 0.1 + 0.15
+
+    def first(alarm, value, after):
+        return min((s for s, r in reports if s > after and r[alarm] == value), default=None)
+
+    for alarm in ("alarm_bad_crc", "alarm_counter"):
+        early = [s for s, r in reports if first_status + 0.35 < s < last_before_gap + 0.3 and r[alarm]]
+        assert not early, f"{alarm} before any fault"
+    lost = first("alarm_heartbeat_lost", 1, last_before_gap)
+    assert lost is not None and 0.3 - 0.02 <= lost - last_before_gap <= 0.3 + slack, lost - last_before_gap
+    back = first("alarm_heartbeat_lost", 0, first_after_gap - 1e-3)
+    assert back is not None and back - first_after_gap <= slack
+    crc = first("alarm_bad_crc", 1, first_bad - 1e-3)
+    assert crc is not None and crc - first_bad <= slack
+    counter = first("alarm_counter", 1, first_frozen - 1e-3)
+    assert counter is not None and counter - first_frozen <= slack
+    # The simulator heard them: its log notes the controller's alarms.
+    assert "bench_status: heartbeat_lost 1" in text(vm, "integration.faults")
+    assert re.search(r"ALARM [\d.]+ heartbeat_lost 1", text(vm, "stub.txt"))
+
+
+def test_canplayer_replays_our_marked_log(vm):
+    assert "canplayer rc 0" in text(vm, "replay.txt"), text(vm, "replay.txt")
+    ours_lines = [l for l in text(vm, "integration_ours.candump").splitlines() if l.startswith("(")]
+    assert any(l.startswith("# fault bad_crc") for l in text(vm, "integration_ours.candump").splitlines())
+    replayed = parse_candump(text(vm, "replay.candump"))
+    assert len(replayed) == len(ours_lines)

@@ -148,7 +148,7 @@ class CanBridge {
   void on_error_frame(const can::CanFrame& f);
   void send_status();  ///< from the loop's status, now (no samples flow)
   void send_status(const LoopState& st);
-  double now_s_ = 0.0, last_status_wall_s_ = NAN;  // poll()'s clock
+  double now_s_ = 0.0, last_status_wall_s_ = NAN, last_sample_wall_s_ = NAN;  // receive()'s clock
   mutable std::mutex snapshot_mutex_;
   Snapshot snapshot_;
   BenchSpeedInput::State last_bench_state_ = BenchSpeedInput::State::NeverSeen;
