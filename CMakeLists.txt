@@ -98,7 +98,7 @@ add_library(vt_runtime src/runtime/simulation.cpp src/runtime/paced_simulation.c
   src/runtime/phase_lock.cpp src/runtime/bench_controller_stub.cpp)
 target_include_directories(vt_runtime PUBLIC include)
 target_include_directories(vt_runtime PRIVATE ${VT_CAN_GENERATED})
-target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can vt_config Threads::Threads)
+target_link_libraries(vt_runtime PUBLIC vt_model vt_solver vt_can vt_config vt_sensors Threads::Threads)
 
 # --- analysis ---------------------------------------------------------------------------
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)

@@ -12,6 +12,7 @@
 #include "valvetrain_hil/can/in_memory_bus.h"
 #include "valvetrain_hil/can/socketcan_bus.h"
 #include "valvetrain_hil/config/scenario.h"
+#include "valvetrain_hil/config/sensor_loader.h"
 #include "valvetrain_hil/output/atomic_file.h"
 #include "valvetrain_hil/output/csv_sink.h"
 #include "valvetrain_hil/runtime/can_bridge.h"
@@ -41,6 +42,8 @@ const std::string kHelp = std::string(
     "                         (README, Scenario files); the same file and seed give the same frames\n"
     "  --fault-log FILE       every injected fault's start and end with its model and wall time\n"
     "                         (they are also comment lines in --log)\n"
+    "  --sensors FILE         virtual sensors (config/virtual_sensors.yaml): the channels with\n"
+    "                         can: true go on the bus as vt_sensor_0..3 (README, Virtual sensors)\n"
     "  --phase-lock           lock the cam angle to the bench's bench_angle frames (README, Phase\n"
     "                         lock to the bench); --phase-gain K [1/s], --phase-max-correction W [rad/s]\n"
     "  --cam-rpm RPM          start speed until the bench speed frame takes over (default 700)\n"
@@ -97,7 +100,7 @@ int run_run(const std::vector<std::string>& argv) {
   for (const char* o : {"--can", "--duration", "--cam-rpm", "--active", "--mode", "--log", "--cutoff-hz", "--csv",
                                  "--speed-ratio", "--bench-timeout-ms", "--fallback", "--csv-every",
                         "--max-backlog-ms", "--max-consecutive-misses", "--scenario", "--fault-log",
-                        "--phase-gain", "--phase-max-correction"})
+                        "--phase-gain", "--phase-max-correction", "--sensors"})
     options.push_back(o);
   const Arguments args(argv, options, {"--phase-lock"});
   if (args.positional().size() != 1) throw UsageError("expected one CONFIG\n" + kHelp);
@@ -126,6 +129,20 @@ int run_run(const std::vector<std::string>& argv) {
   pl.gain_1_s = args.number("--phase-gain", 0.0).value_or(pl.gain_1_s);
   pl.max_correction_rad_s = args.number("--phase-max-correction", 0.0).value_or(pl.max_correction_rad_s);
   if (scenario) bridge_options.fault_seed = scenario->seed;
+  if (const auto file = args.value("--sensors")) {
+    try {
+      for (const auto& c : config::load_sensors_file(*file, active, runtime::PacedOptions().sample_rate_hz))
+        if (c.on_can) {
+          bridge_options.can_sensors.push_back(c);
+          bridge_options.profile.rates.sensor_hz.push_back(c.output_rate_hz);
+        }
+    } catch (const config::ConfigError& e) {
+      for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.format().c_str());
+      return 2;
+    }
+    if (bridge_options.can_sensors.empty())
+      std::fprintf(stderr, "valvetrain run: %s has no channel with can: true: no vt_sensor_* frames\n", file->c_str());
+  }
   try {
     runtime::check_bus_load(bridge_options.profile, active.size());
     (void)runtime::can_cadence(bridge_options.profile, runtime::PacedOptions().sample_rate_hz);
@@ -232,7 +249,14 @@ int run_run(const std::vector<std::string>& argv) {
     if (text.find(" withheld") == std::string::npos)  // each withheld frame: in the logs only
       std::fprintf(stderr, "valvetrain run: t = %.6f s: %s\n", model_t, text.c_str());
   };
-  runtime::CanBridge bridge(loop, speed, bus, bridge_options, can_log);
+  std::unique_ptr<runtime::CanBridge> bridge_ptr;
+  try {
+    bridge_ptr = std::make_unique<runtime::CanBridge>(loop, speed, bus, bridge_options, can_log);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "valvetrain run: %s\n", e.what());
+    return 2;
+  }
+  runtime::CanBridge& bridge = *bridge_ptr;
   try {
     if (scenario) bridge.schedule_faults(*scenario);
   } catch (const std::invalid_argument& e) {

@@ -140,6 +140,8 @@ class SimulatorNode {
     // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): each channel and its raw value.
     if (const std::string file = pnh_.param<std::string>("sensors_file", ""); !file.empty()) {
       const auto channels = config::load_sensors_file(file, layout.element_names, o.sample_rate_hz);  // ConfigError: refused
+      for (const auto& c : channels)
+        if (c.on_can) can_options_.can_sensors.push_back(c);  // also on the bus (vt_sensor_*)
       sensors_ = std::make_unique<ros_glue::SensorStream>(channels, layout, o.sample_rate_hz, state_rate);
       for (std::size_t k = 0; k < sensors_->size(); ++k)
         for (bool raw : {false, true})
@@ -207,6 +209,9 @@ class SimulatorNode {
       const double angle_hz = p.rates.bench_angle_hz;
       p = runtime::CanProfile::from_name(pnh_.param<std::string>("can/profile", "fd"));
       p.rates.bench_angle_hz = angle_hz;
+      for (const auto& c : can_options_.can_sensors) p.rates.sensor_hz.push_back(c.output_rate_hz);
+      if (!can_options_.can_sensors.empty() && p.kind != runtime::CanBusKind::Fd)
+        throw std::invalid_argument("virtual sensors with can: true need the fd profile (64-byte vt_sensor_* frames)");
       p.rates.cam_state_hz = pnh_.param("can/cam_state_hz", p.rates.cam_state_hz);
       p.rates.contact_hz = pnh_.param("can/contact_hz", p.rates.contact_hz);
       p.rates.accel_hz = pnh_.param("can/accel_hz", p.rates.accel_hz);

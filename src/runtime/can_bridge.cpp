@@ -2,6 +2,7 @@
 
 #include "valvetrain_hil/runtime/clocks.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -15,6 +16,18 @@ CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bu
       faults_(o.profile.kind, o.fault_seed) {
   decimators_.assign(loop.layout().element_names.size(), Decimator::anti_alias(cadence_.accel_decimation));
   pending_.reserve(kPendingCapacity);
+  if (o.can_sensors.size() > static_cast<std::size_t>(kMaxCanSensors))
+    throw std::invalid_argument(std::to_string(o.can_sensors.size()) + " virtual sensors on CAN: at most " +
+                                std::to_string(kMaxCanSensors) + " (vt_sensor_0..3)");
+  if (!o.can_sensors.empty() && o.profile.kind != CanBusKind::Fd)
+    throw std::invalid_argument("virtual sensors on CAN need the FD profile (64-byte vt_sensor_* frames)");
+  const auto& names = loop.layout().element_names;
+  for (const auto& p : o.can_sensors) {
+    const auto it = std::find(names.begin(), names.end(), p.element);
+    if (it == names.end())
+      throw std::invalid_argument("virtual sensor " + p.name + " is at " + p.element + ", which this run does not drive");
+    sensor_channels_.push_back({sensors::VirtualSensor(p, loop.options().sample_rate_hz, static_cast<int>(it - names.begin()))});
+  }
 }
 
 void CanBridge::schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin) {
@@ -335,6 +348,20 @@ void CanBridge::on_sample(const StampedSample& slot) {
       p.correction_rad_s = phase_.last().correction_rad_s;
       p.bench_speed_rad_s = phase_.bench_speed_rad_s();
       send(encoder_.phase_lock(p), kContact);
+    }
+  }
+  for (std::size_t k = 0; k < sensor_channels_.size(); ++k) {
+    SensorChannel& c = sensor_channels_[k];
+    sensors::VirtualSensor::Reading r;
+    if (!c.sensor.push(s, r)) continue;
+    if (c.count == 0) c.first = c.next;
+    ++c.next;
+    c.samples[c.count++] = static_cast<float>(r.value);
+    c.clipped = c.clipped || r.clipped;
+    if (c.count == kSensorBatch) {
+      send(CanFrameEncoder::sensor(k, c.first, c.samples, c.count, c.clipped), kAccel);
+      c.count = 0;
+      c.clipped = false;
     }
   }
   for (std::size_t k = 0; k < s.elements.size(); ++k) {

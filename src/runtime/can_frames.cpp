@@ -160,6 +160,24 @@ can::CanFrame CanFrameEncoder::phase_lock(const CanPhaseLock& p) const {
   return f;
 }
 
+can::CanFrame CanFrameEncoder::sensor(std::size_t channel, std::uint64_t first, const float* samples, int count,
+                                      bool clipped) {
+  static constexpr std::uint32_t kIds[] = {VALVETRAIN_HIL_VT_SENSOR_0_FRAME_ID, VALVETRAIN_HIL_VT_SENSOR_1_FRAME_ID,
+                                           VALVETRAIN_HIL_VT_SENSOR_2_FRAME_ID, VALVETRAIN_HIL_VT_SENSOR_3_FRAME_ID};
+  // Every sensor frame has the layout of vt_sensor_0.
+  valvetrain_hil_vt_sensor_0_t m{};
+  m.first_sample_index = static_cast<std::uint32_t>(first & 0x3FFFFFFu);
+  m.sample_count = static_cast<std::uint8_t>(count);
+  m.clipped = clipped ? 1 : 0;
+  float* slots[kSensorBatch] = {&m.sample_00, &m.sample_01, &m.sample_02, &m.sample_03, &m.sample_04,
+                                &m.sample_05, &m.sample_06, &m.sample_07, &m.sample_08, &m.sample_09,
+                                &m.sample_10, &m.sample_11, &m.sample_12, &m.sample_13, &m.sample_14};
+  for (int j = 0; j < count && j < kSensorBatch; ++j) *slots[j] = samples[j];
+  can::CanFrame f = frame(kIds[channel], VALVETRAIN_HIL_VT_SENSOR_0_LENGTH, true);
+  valvetrain_hil_vt_sensor_0_pack(f.data.data(), &m, f.length);
+  return f;
+}
+
 bool CanFrameEncoder::accelerometer(std::size_t k, std::uint64_t index, double accel, can::CanFrame& out) {
   AccelBatch& b = accel_.at(k);
   if (b.count == 0) b.first = index;

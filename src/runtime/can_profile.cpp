@@ -46,7 +46,7 @@ BusLoad bus_load(const CanProfile& p, std::size_t elements) {
   const bool fd = p.kind == CanBusKind::Fd;
   const double e = static_cast<double>(elements);
   struct Row {
-    const char* name;
+    std::string name;
     int bytes;
     double rate;
   };
@@ -63,6 +63,8 @@ BusLoad bus_load(const CanProfile& p, std::size_t elements) {
   rows.push_back({"vt_status", 8, p.rates.status_hz});
   rows.push_back({"bench_speed", 8, p.rates.bench_speed_hz});
   rows.push_back({"bench_command", 8, p.rates.bench_command_hz});
+  for (std::size_t k = 0; fd && k < p.rates.sensor_hz.size(); ++k)  // classic: refused by the bridge
+    rows.push_back({"vt_sensor_" + std::to_string(k), 64, p.rates.sensor_hz[k] / kSensorBatch});
   // Only with the phase lock on (CanRates): the bench's angle frames and our lock report.
   if (p.rates.bench_angle_hz > 0.0) {
     rows.push_back({"bench_angle", 8, p.rates.bench_angle_hz});

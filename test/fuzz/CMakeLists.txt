@@ -35,6 +35,7 @@ target_link_libraries(fuzz_core PUBLIC Eigen3::Eigen yaml-cpp OpenSSL::Crypto ${
 add_library(fuzz_can STATIC ${ROOT}/src/runtime/can_bridge.cpp ${ROOT}/src/runtime/can_frames.cpp
   ${ROOT}/src/runtime/can_profile.cpp ${ROOT}/src/runtime/paced_simulation.cpp
   ${ROOT}/src/runtime/realtime_setup.cpp ${ROOT}/src/runtime/output_faults.cpp ${ROOT}/src/runtime/phase_lock.cpp
+  ${ROOT}/src/runtime/bench_controller_stub.cpp
   ${ROOT}/src/can/in_memory_bus.cpp
   ${ROOT}/src/can/generated/valvetrain_hil.c)
 target_include_directories(fuzz_can PUBLIC ${ROOT}/include ${ROOT}/src/can/generated)

@@ -71,3 +71,48 @@ def test_the_bag_holds_each_channel_beside_its_raw_value_and_matches_an_independ
     err = np.sqrt(np.mean((yl[k] - el[k]) ** 2)) / np.sqrt(np.mean(el[k] ** 2))
     print(f"valve accelerometer against scipy lsim of the analog sensor below 5 kHz: NRMSE {100 * err:.2f} %")
     assert err < 0.02
+
+
+def test_sensors_with_can_true_go_on_the_bus_as_their_topic_says(tmp_path):
+    """Channels with `can: true` as vt_sensor_0.. (decoded with cantools): the same samples,
+    float32 for float32, as the bag's sensors/<name> of `simulate` on the same model, speed and
+    seed (both the real-time model from the same start), in order, contiguous."""
+    cantools = pytest.importorskip("cantools")
+    from can_check import parse_candump
+    text = SENSORS.read_text()
+    for name in ("pushrod_force_in_2", "cam_speed_in_2"):
+        text = text.replace(f"  - name: {name}\n", f"  - name: {name}\n    can: true\n", 1)
+    sensors = tmp_path / "sensors.yaml"
+    sensors.write_text(text)
+    log, bag = tmp_path / "run.candump", tmp_path / "run.bag"
+    p = run_valvetrain("run", CONFIG, "--can", "memory", "--mode", "fast", "--cam-rpm", 1100, "--active", "In.2,Ex.2",
+                       "--sensors", sensors, "--log", log, "--duration", 1.0)
+    assert p.returncode == 0, p.stderr
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.2,
+                       "--active", "In.2,Ex.2", "--sensors", sensors, "--out", bag, "--quiet")
+    assert p.returncode == 0, p.stderr
+    db = cantools.database.load_file(str(SOURCE_DIR / "config" / "valvetrain_hil.dbc"))
+    can = {0x140: [], 0x141: []}
+    for _, _, frame_id, fd, data in parse_candump(log.read_text()):
+        if frame_id in can:
+            assert fd and len(data) == 64
+            s = db.decode_message(frame_id, data, decode_choices=False)
+            assert s["sample_count"] == 15
+            assert s["first_sample_index"] == len(can[frame_id])  # contiguous
+            can[frame_id].extend(s[f"sample_{j:02d}"] for j in range(15))
+    store = synthetic_bags.typestore()
+    topic = {}
+    with rosbag1.Reader(bag) as r:
+        for c, _, raw in r.messages():
+            if c.topic in ("/valvetrain/sensors/pushrod_force_in_2", "/valvetrain/sensors/cam_speed_in_2"):
+                topic.setdefault(c.topic, []).extend(store.deserialize_ros1(raw, c.msgtype).samples)
+    for frame_id, name, full_scale in ((0x140, "pushrod_force_in_2", 10.0), (0x141, "cam_speed_in_2", 200.0)):
+        ref = np.asarray(topic[f"/valvetrain/sensors/{name}"], dtype=np.float32)
+        got = np.asarray(can[frame_id][: len(ref)], dtype=np.float32)
+        assert len(got) == len(ref) > 100
+        # The two runs' model samples agree to rounding (the run's speed arrives as a command at
+        # t = 0, simulate's as its profile): far below a count of a 16-bit converter.
+        assert np.max(np.abs(got - ref)) < 1e-5 * full_scale, name
+    p = run_valvetrain("run", CONFIG, "--can", "memory", "--mode", "fast", "--active", "In.2,Ex.2", "--can-profile",
+                       "classic", "--sensors", sensors, "--duration", 0.1)
+    assert p.returncode == 2 and "need the FD profile" in p.stderr, p.stderr

@@ -20,11 +20,11 @@ find_package(Threads REQUIRED)
 add_library(tsan_runtime STATIC ${ROOT}/src/runtime/can_bridge.cpp ${ROOT}/src/runtime/can_frames.cpp
   ${ROOT}/src/runtime/can_profile.cpp ${ROOT}/src/runtime/paced_simulation.cpp
   ${ROOT}/src/runtime/realtime_setup.cpp ${ROOT}/src/runtime/simulation.cpp
-  ${ROOT}/src/runtime/output_faults.cpp ${ROOT}/src/runtime/phase_lock.cpp
+  ${ROOT}/src/runtime/output_faults.cpp ${ROOT}/src/runtime/phase_lock.cpp ${ROOT}/src/runtime/bench_controller_stub.cpp
   ${ROOT}/src/can/in_memory_bus.cpp ${ROOT}/src/can/generated/valvetrain_hil.c)
 target_include_directories(tsan_runtime PUBLIC ${ROOT}/include ${ROOT}/src/can/generated ${ROOT}/test)
 target_link_libraries(tsan_runtime PUBLIC Eigen3::Eigen Threads::Threads
-  ${VT_MAIN_LIB}/libvt_config.so ${VT_MAIN_LIB}/libvt_solver.so ${VT_MAIN_LIB}/libvt_model.so)
+  ${VT_MAIN_LIB}/libvt_config.so ${VT_MAIN_LIB}/libvt_sensors.so ${VT_MAIN_LIB}/libvt_solver.so ${VT_MAIN_LIB}/libvt_model.so)
 foreach(t paced_simulation can_bridge fault_handling)
   add_executable(tsan_${t} ${ROOT}/test/test_${t}.cpp)
   target_link_libraries(tsan_${t} tsan_runtime GTest::gtest_main)

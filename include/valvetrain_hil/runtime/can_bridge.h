@@ -19,6 +19,7 @@
 #include "valvetrain_hil/runtime/output_faults.h"
 #include "valvetrain_hil/runtime/paced_simulation.h"
 #include "valvetrain_hil/runtime/phase_lock.h"
+#include "valvetrain_hil/sensors/virtual_sensor.h"
 #include "valvetrain_hil/runtime/safe_torque.h"
 
 #include <cmath>
@@ -40,6 +41,9 @@ struct CanBridgeOptions {
   bool phase_lock = false;
   PhaseLockOptions phase_lock_options;
   std::uint64_t fault_seed = 0;  ///< the injected faults' draws (a scenario's seed)
+  /// Virtual sensors on the bus (the channels with can: true, at most 4, FD only), each as
+  /// vt_sensor_<k> after the same chain as its topic (sensors/virtual_sensor.h).
+  std::vector<sensors::VirtualSensorParameters> can_sensors;
 };
 
 /// Where the bridge's traffic is logged (either may be empty): every frame sent and received,
@@ -60,6 +64,8 @@ class CanBridge {
     std::uint64_t bench_status = 0, bench_alarms = 0;  ///< bench_status frames, and those with an alarm set
     std::uint64_t faulted = 0, withheld = 0;  ///< frames a fault changed or delayed / withheld
   };
+  /// @throws std::invalid_argument for virtual sensors it cannot send (more than 4, classic
+  ///         profile, an element the run does not drive)
   CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions options, CanLog log = {});
 
   /// A scenario's faults, each started by the sample its time or cam cycle (counted from
@@ -157,6 +163,16 @@ class CanBridge {
   bool phase_commanding_ = false, priority_on_ = false;
   BenchStatus bench_status_;
   bool bench_alarm_ = false;
+  // Virtual sensors on CAN: each chain and the batch it fills.
+  struct SensorChannel {
+    sensors::VirtualSensor sensor;
+    std::uint64_t next = 0;  // output sample index
+    std::uint64_t first = 0;
+    int count = 0;
+    bool clipped = false;
+    float samples[kSensorBatch] = {};
+  };
+  std::vector<SensorChannel> sensor_channels_;
   // Output faults: the injector runs on the consumer thread; commands from others wait here.
   OutputFaultInjector faults_;
   CamCycleCounter cycles_;

@@ -55,6 +55,9 @@ class CanFrameEncoder {
   can::CanFrame contact(const model::Sample& s, std::size_t element) const;
   can::CanFrame status(const CanStatus& st);
   can::CanFrame phase_lock(const CanPhaseLock& p) const;
+  /// A virtual sensor's frame (vt_sensor_<channel>, FD): `count` (<= 15) samples in its unit,
+  /// the first at `first` on its output grid.
+  static can::CanFrame sensor(std::size_t channel, std::uint64_t first, const float* samples, int count, bool clipped);
   /// Adds one accelerometer sample of `element` (index on the accelerometer grid); true when a
   /// frame is complete in `out` (30 samples on FD, 3 on classic).
   bool accelerometer(std::size_t element, std::uint64_t index, double accel_mps2, can::CanFrame& out);

@@ -16,6 +16,8 @@ enum class CanBusKind { Fd, Classic };
 
 /// Accelerometer samples per frame: vt_accel_* (FD, 64 bytes) and vt_accel_classic_* (8 bytes).
 inline constexpr int kFdAccelBatch = 30, kClassicAccelBatch = 3;
+/// Virtual sensor samples per vt_sensor_* frame (FD, 64 bytes: 15 floats), and frames.
+inline constexpr int kSensorBatch = 15, kMaxCanSensors = 4;
 
 struct CanRates {
   double cam_state_hz = 1000.0;  ///< classic: the state and time frame pair
@@ -27,6 +29,8 @@ struct CanRates {
   /// The bench's encoder angle (bench_angle), 0 unless the phase lock is on (phase_lock.h);
   /// vt_phase_lock then goes out at the status rate.
   double bench_angle_hz = 0.0;
+  /// Output rates of the virtual sensors on CAN (vt_sensor_0.., in order; none by default).
+  std::vector<double> sensor_hz;
 };
 
 struct CanProfile {

@@ -45,6 +45,9 @@ struct VirtualSensorParameters {
   double range_min = -INFINITY, range_max = INFINITY;  ///< the output clips here [output units]
   double latency_s = 0.0;       ///< a whole number of samples of the model's sample grid
   double output_rate_hz = 0.0;  ///< divides the model's sample rate
+  /// Also on the CAN bus, as vt_sensor_<k> (k: its place among the file's CAN channels, at
+  /// most 4; FD only): 15 float samples in its unit per frame.
+  bool on_can = false;
 };
 
 }  // namespace valvetrain_hil::sensors
