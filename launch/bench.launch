@@ -19,12 +19,16 @@
   <arg name="mode" default="realtime"/>
   <arg name="cam_speed_rad_s" default="73.30"/>
   <arg name="state_rate" default="1000" doc="state topics and accelerometer batches [Hz] (250 for long recordings: README, Reliability)"/>
+  <arg name="phase_lock" default="false" doc="lock the cam angle to the bench's bench_angle frames (README, Phase lock to the bench)"/>
+  <arg name="scenario" default="" doc="a scenario file run from model time 0 (README, Scenario files); later ones: the run_scenario service"/>
+  <arg name="sensors" default="" doc="virtual sensors file; channels with can: true also as vt_sensor_* frames"/>
   <include file="$(find valvetrain_hil)/launch/sim.launch">
     <arg name="config" value="$(arg config)"/>
     <arg name="ns" value="$(arg ns)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="cam_speed_rad_s" value="$(arg cam_speed_rad_s)"/>
     <arg name="state_rate" value="$(arg state_rate)"/>
+    <arg name="sensors" value="$(arg sensors)"/>
   </include>
   <group ns="$(arg ns)">
     <param name="simulator/can/interface" value="$(arg can_interface)"/>
@@ -33,5 +37,7 @@
     <param name="simulator/can/bench_speed_timeout_s" value="$(arg bench_speed_timeout_s)"/>
     <param name="simulator/can/fallback" value="$(arg fallback)"/>
     <param name="simulator/can/torque_max_Nm" value="$(arg torque_max_Nm)"/>
+    <param name="simulator/can/phase_lock" value="$(arg phase_lock)"/>
+    <param name="simulator/scenario_file" value="$(arg scenario)"/>
   </group>
 </launch>

@@ -254,11 +254,13 @@ TEST(CanBridge, ThePhaseLockHoldsTheModelOnTheBenchAngleAndFallsBackWhenItStops)
   loop.start();
   const double t0 = realtime_s();
   std::uint8_t counter = 0;
+  std::uint64_t sent = 0;
   double worst_late = 0.0;
   while (realtime_s() - t0 < 2.5) {
     const double now = realtime_s();
     const double deg = std::fmod((90.0 * M_PI / 180 + w * (now - t0)) * 180 / M_PI, 360.0);
     bus.b().send(bench_angle_frame(counter++, deg, now));
+    ++sent;
     bridge.poll(realtime_s());
     if (now - t0 > 2.0) worst_late = std::max(worst_late, std::abs(bridge.snapshot().phase.phase_error_rad));
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -267,7 +269,8 @@ TEST(CanBridge, ThePhaseLockHoldsTheModelOnTheBenchAngleAndFallsBackWhenItStops)
   // The model's speed command is the lock's: near the bench's 68.07 rad/s.
   EXPECT_NEAR(loop.status().commanded_speed_rad_s, w, 0.5);
   EXPECT_EQ(locked.phase_counts.reindexes, 0u);
-  EXPECT_GT(locked.counts.angles, 2000u);
+  EXPECT_GT(sent, 500u);  // a frame a millisecond or so (fewer on a slow, busy machine)
+  EXPECT_EQ(locked.counts.angles, sent);  // every one taken
   // Locked within a degree over the last half second (the stamps of this busy test thread jitter
   // by up to a millisecond: 4 degrees of angle at this speed, filtered by the tracker).
   EXPECT_LT(worst_late, 1.0 * M_PI / 180);

@@ -215,3 +215,38 @@ actions:
     EXPECT_EQ(std::string(e.what()), "s.yaml:3: Ex.4 is not driven in this run (In.2)");
   }
 }
+
+TEST(ScenarioPlayer, APauseHoldsTheModelForItsWallClockTimeInRealtimeMode) {
+  const auto s = load(R"(schema_version: 1
+actions:
+  - {at_s: 0.1, pause_s: 0.4}
+)");
+  runtime::SpeedArbiter speed(700 * M_PI / 30);
+  runtime::PacedOptions o;  // realtime
+  o.overload.max_backlog_s = 1e3;  // this busy test machine may fall behind: not the point here
+  o.overload.max_consecutive_misses = 1000000;
+  runtime::PacedSimulation loop(runtime::make_simulation(runtime::ModelKind::Realtime, engine(), {"In.2"},
+                                                         model::SpeedProfile::constant(700 * M_PI / 30),
+                                                         solver::Settings()),
+                                speed, o);
+  loop.set_scenario(s);
+  loop.start();
+  bool saw_paused = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(1000)) {
+    auto& ring = loop.ring();
+    while (ring.consumer_slot()) ring.pop();
+    const auto st = loop.status();
+    if (st.mode == runtime::RunMode::Paused) {
+      saw_paused = true;
+      EXPECT_NEAR(st.model_time_s, 0.1, 1e-9);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double model_t = loop.status().model_time_s;
+  loop.stop();
+  EXPECT_TRUE(saw_paused);
+  // 1 s of wall clock, 0.4 s of it paused: 0.6 s of model time (the pace's start-up aside).
+  EXPECT_NEAR(model_t, 0.6, 0.05);
+  EXPECT_NEAR(loop.scenario_applied_at(0), 0.1, 1e-9);
+}

@@ -27,10 +27,10 @@ $B/canplayer -I bench_speed.log
 wait $vt
 stop_recording $rec
 
-say "3 back-pressure: a token bucket passing less than we send (cam state at 100 Hz always fits)"
-$B/tc qdisc add dev vcan0 root tbf rate 100kbit burst 4kb limit 8kb
+say "3 back-pressure: a token bucket passing less than we send (cam state at 50 Hz always fits)"
+$B/tc qdisc add dev vcan0 root tbf rate 60kbit burst 4kb limit 8kb
 recording backpressure.candump; rec=$!
-$VT --duration 2 --cam-state-hz 100 >/out/backpressure.txt 2>&1
+$VT --duration 2 --cam-state-hz 50 >/out/backpressure.txt 2>&1
 stop_recording $rec
 $B/tc qdisc del dev vcan0 root
 

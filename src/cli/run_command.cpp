@@ -201,16 +201,25 @@ int run_run(const std::vector<std::string>& argv) {
     for (const auto& d : runtime::rates_unlike_the_dbc(bridge_options.profile)) prov.notes.push_back("CAN: " + d);
     csv->begin(loop.layout(), prov);
   }
-  std::unique_ptr<output::AtomicFile> log_file;
-  std::FILE* log = nullptr;
-  if (args.has("--log")) {
-    log_file = std::make_unique<output::AtomicFile>(*args.value("--log"));
-    log = std::fopen(log_file->temporary_path().c_str(), "w");
-    if (!log) {
-      std::fprintf(stderr, "valvetrain run: cannot create %s\n", log_file->temporary_path().c_str());
-      return 1;
-    }
+  // The logs are written to a temporary and committed at the end (a run cut short leaves none).
+  const auto open_log = [&](const char* option, std::unique_ptr<output::AtomicFile>& file) -> std::FILE* {
+    if (!args.has(option)) return nullptr;
+    file = std::make_unique<output::AtomicFile>(*args.value(option));
+    std::FILE* f = std::fopen(file->temporary_path().c_str(), "w");
+    if (!f) throw std::runtime_error("cannot create " + file->temporary_path());
+    return f;
+  };
+  std::unique_ptr<output::AtomicFile> log_file, fault_log_file;
+  std::FILE *log = nullptr, *fault_log = nullptr;
+  try {
+    log = open_log("--log", log_file);
+    fault_log = open_log("--fault-log", fault_log_file);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "valvetrain run: %s\n", e.what());
+    if (log) std::fclose(log);
+    return 1;
   }
+  if (fault_log) std::fprintf(fault_log, "# model_time_s wall_time_s event\n");
   auto& bench = bridge_options.bench_speed;
   bench.motor_per_cam = args.number("--speed-ratio", 1e-6).value_or(bench.motor_per_cam);
   bench.timeout_s = args.number("--bench-timeout-ms", 1.0).value_or(1e3 * bench.timeout_s) * 1e-3;
@@ -224,17 +233,7 @@ int run_run(const std::vector<std::string>& argv) {
     else
       throw UsageError("--fallback '" + *f + "': expected hold, ramp or stop");
   }
-  std::unique_ptr<output::AtomicFile> fault_log_file;
-  std::FILE* fault_log = nullptr;
-  if (args.has("--fault-log")) {
-    fault_log_file = std::make_unique<output::AtomicFile>(*args.value("--fault-log"));
-    fault_log = std::fopen(fault_log_file->temporary_path().c_str(), "w");
-    if (!fault_log) {
-      std::fprintf(stderr, "valvetrain run: cannot create %s\n", fault_log_file->temporary_path().c_str());
-      return 1;
-    }
-    std::fprintf(fault_log, "# model_time_s wall_time_s event\n");
-  }
+
   runtime::CanLog can_log;
   can_log.frame = [&](const can::CanFrame& f, bool sent, const char* fault) {
     if (!log) return;

@@ -51,13 +51,7 @@ void read_fault(MapReader& r, const YAML::Node& item, ScenarioAction& a, Diagnos
   if (r.has("for_s")) f.duration = {r.number("for_s", detail::positive()), false};
   if (r.has("for_cycles")) f.duration = {r.number("for_cycles", detail::positive()), true};
   f.rate = r.number_or("rate", detail::Range{0.0, 1.0, true, false, "a share of the frames in (0, 1]"}, 1.0);
-  if (r.has("once")) {
-    const YAML::Node o = r.child("once");
-    if (!o.IsScalar() || (o.Scalar() != "true" && o.Scalar() != "false"))
-      d.error(o.Mark(), r.path_of("once"), "expected true or false");
-    else
-      f.once = o.Scalar() == "true";
-  }
+  f.once = r.boolean_or("once", false);
   const bool delay = f.kind == OutputFaultKind::Delay, length = f.kind == OutputFaultKind::WrongLength,
              load = f.kind == OutputFaultKind::BusLoad;
   const auto only_for = [&](const char* key, bool allowed, const char* kind_name) {

@@ -12,7 +12,6 @@
 namespace valvetrain_hil::config {
 
 namespace {
-constexpr int kMaxCanSensors = 4;  // vt_sensor_0..3 (config/valvetrain_hil.dbc)
 using detail::Diagnostics;
 using detail::MapReader;
 using sensors::Quantity;
@@ -115,16 +114,10 @@ std::vector<sensors::VirtualSensorParameters> load_sensors_text(const std::strin
         }
         s.latency_s = r.number_or("latency_s", detail::non_negative(), 0.0);
         s.output_rate_hz = r.number("output_rate_hz", detail::positive());
-        if (r.has("can")) {
-          const YAML::Node c = r.child("can");
-          if (!c.IsScalar() || (c.Scalar() != "true" && c.Scalar() != "false"))
-            diag.error(c.Mark(), r.path_of("can"), "expected true or false");
-          else
-            s.on_can = c.Scalar() == "true";
-          if (s.on_can && ++can_channels > kMaxCanSensors)
-            diag.error(c.Mark(), r.path_of("can"), "more than " + std::to_string(kMaxCanSensors) +
-                                                       " channels on CAN (frames vt_sensor_0..3 of the DBC)");
-        }
+        s.on_can = r.boolean_or("can", false);
+        if (s.on_can && ++can_channels > sensors::kMaxCanSensors)
+          diag.error(item["can"].Mark(), r.path_of("can"),
+                     "more than " + std::to_string(sensors::kMaxCanSensors) + " channels on CAN (frames vt_sensor_0..3 of the DBC)");
         r.finish();
         if (diag.errors().empty()) {
           try {  // what needs the sample rate: the chain says

@@ -283,6 +283,12 @@ std::string MapReader::choice(const std::string& key, const std::vector<std::str
 
 YAML::Node MapReader::child(const std::string& key, bool required) { return get(key, required); }
 
+bool MapReader::boolean_or(const std::string& key, bool fallback) {
+  if (!has(key)) return fallback;
+  const std::string v = choice(key, {"true", "false"});
+  return v.empty() ? fallback : v == "true";
+}
+
 std::vector<double> MapReader::number_list(const std::string& key, const Range& range) {
   const YAML::Node n = get(key, true);
   std::vector<double> out;

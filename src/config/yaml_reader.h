@@ -85,6 +85,8 @@ class MapReader {
   std::string string(const std::string& key);
   /// Required string out of `choices`.
   std::string choice(const std::string& key, const std::vector<std::string>& choices);
+  /// Optional true / false: `fallback` when the key is absent.
+  bool boolean_or(const std::string& key, bool fallback);
   /// A sub-node (marked as read). Missing and required: error, returns an undefined node.
   YAML::Node child(const std::string& key, bool required = true);
   /// A required sequence of finite numbers; empty on error.

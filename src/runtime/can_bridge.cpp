@@ -16,9 +16,9 @@ CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bu
       faults_(o.profile.kind, o.fault_seed) {
   decimators_.assign(loop.layout().element_names.size(), Decimator::anti_alias(cadence_.accel_decimation));
   pending_.reserve(kPendingCapacity);
-  if (o.can_sensors.size() > static_cast<std::size_t>(kMaxCanSensors))
+  if (o.can_sensors.size() > static_cast<std::size_t>(sensors::kMaxCanSensors))
     throw std::invalid_argument(std::to_string(o.can_sensors.size()) + " virtual sensors on CAN: at most " +
-                                std::to_string(kMaxCanSensors) + " (vt_sensor_0..3)");
+                                std::to_string(sensors::kMaxCanSensors) + " (vt_sensor_0..3)");
   if (!o.can_sensors.empty() && o.profile.kind != CanBusKind::Fd)
     throw std::invalid_argument("virtual sensors on CAN need the FD profile (64-byte vt_sensor_* frames)");
   const auto& names = loop.layout().element_names;

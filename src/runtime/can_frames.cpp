@@ -233,48 +233,53 @@ bool BenchFrameDecoder::is_bench_status(const can::CanFrame& f) {
   return !f.error_frame && f.id == VALVETRAIN_HIL_BENCH_STATUS_FRAME_ID;
 }
 
+namespace {
+/// A protected bench frame's checks in the order a receiver makes them: ours, its length, its
+/// CRC, then its alive counter (bits 8-11, byte 1's low nibble, in every protected frame).
+RxVerdict check_protected(const can::CanFrame& f, bool ours, std::size_t length, std::uint8_t data_id,
+                          can::AliveCounterCheck& counter) {
+  if (!ours) return RxVerdict::NotOurs;
+  if (f.length != length) return RxVerdict::WrongLength;
+  if (f.data[0] != can::frame_crc(data_id, f.data.data(), f.length)) return RxVerdict::BadCrc;
+  if (!counter.accept(f.data[1] & 0x0F)) return RxVerdict::BadCounter;
+  return RxVerdict::Ok;
+}
+}  // namespace
+
 RxVerdict BenchFrameDecoder::speed(const can::CanFrame& f, BenchSpeed& out) {
-  if (!is_speed(f)) return RxVerdict::NotOurs;
-  if (f.length != VALVETRAIN_HIL_BENCH_SPEED_LENGTH) return RxVerdict::WrongLength;
-  if (f.data[0] != can::frame_crc(kBenchSpeedDataId, f.data.data(), f.length)) return RxVerdict::BadCrc;
+  if (const RxVerdict v = check_protected(f, is_speed(f), VALVETRAIN_HIL_BENCH_SPEED_LENGTH, kBenchSpeedDataId, speed_counter_); v != RxVerdict::Ok)
+    return v;
   valvetrain_hil_bench_speed_t m{};
   valvetrain_hil_bench_speed_unpack(&m, f.data.data(), f.length);
-  if (!speed_counter_.accept(m.alive_counter)) return RxVerdict::BadCounter;
   out.motor_speed_rpm = valvetrain_hil_bench_speed_motor_speed_decode(m.motor_speed);
   out.valid = m.speed_valid != 0;
   return RxVerdict::Ok;
 }
 
 RxVerdict BenchFrameDecoder::command(const can::CanFrame& f, BenchCommand& out) {
-  if (!is_command(f)) return RxVerdict::NotOurs;
-  if (f.length != VALVETRAIN_HIL_BENCH_COMMAND_LENGTH) return RxVerdict::WrongLength;
-  if (f.data[0] != can::frame_crc(kBenchCommandDataId, f.data.data(), f.length)) return RxVerdict::BadCrc;
+  if (const RxVerdict v = check_protected(f, is_command(f), VALVETRAIN_HIL_BENCH_COMMAND_LENGTH, kBenchCommandDataId, command_counter_); v != RxVerdict::Ok)
+    return v;
   valvetrain_hil_bench_command_t m{};
   valvetrain_hil_bench_command_unpack(&m, f.data.data(), f.length);
-  if (!command_counter_.accept(m.alive_counter)) return RxVerdict::BadCounter;
   out = m.command <= 3 ? static_cast<BenchCommand>(m.command) : BenchCommand::None;
   return RxVerdict::Ok;
 }
 
 RxVerdict BenchFrameDecoder::angle(const can::CanFrame& f, BenchAngle& out) {
-  if (!is_angle(f)) return RxVerdict::NotOurs;
-  if (f.length != VALVETRAIN_HIL_BENCH_ANGLE_LENGTH) return RxVerdict::WrongLength;
-  if (f.data[0] != can::frame_crc(kBenchAngleDataId, f.data.data(), f.length)) return RxVerdict::BadCrc;
+  if (const RxVerdict v = check_protected(f, is_angle(f), VALVETRAIN_HIL_BENCH_ANGLE_LENGTH, kBenchAngleDataId, angle_counter_); v != RxVerdict::Ok)
+    return v;
   valvetrain_hil_bench_angle_t m{};
   valvetrain_hil_bench_angle_unpack(&m, f.data.data(), f.length);
-  if (!angle_counter_.accept(m.alive_counter)) return RxVerdict::BadCounter;
   out.cam_angle_rad = valvetrain_hil_bench_angle_cam_angle_decode(m.cam_angle) * M_PI / 180.0;
   out.valid = m.angle_valid != 0;
   return RxVerdict::Ok;
 }
 
 RxVerdict BenchFrameDecoder::bench_status(const can::CanFrame& f, BenchStatus& out) {
-  if (!is_bench_status(f)) return RxVerdict::NotOurs;
-  if (f.length != VALVETRAIN_HIL_BENCH_STATUS_LENGTH) return RxVerdict::WrongLength;
-  if (f.data[0] != can::frame_crc(kBenchStatusDataId, f.data.data(), f.length)) return RxVerdict::BadCrc;
+  if (const RxVerdict v = check_protected(f, is_bench_status(f), VALVETRAIN_HIL_BENCH_STATUS_LENGTH, kBenchStatusDataId, status_counter_); v != RxVerdict::Ok)
+    return v;
   valvetrain_hil_bench_status_t m{};
   valvetrain_hil_bench_status_unpack(&m, f.data.data(), f.length);
-  if (!status_counter_.accept(m.alive_counter)) return RxVerdict::BadCounter;
   out.heartbeat_lost = m.alarm_heartbeat_lost != 0;
   out.bad_crc = m.alarm_bad_crc != 0;
   out.counter = m.alarm_counter != 0;

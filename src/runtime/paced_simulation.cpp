@@ -142,9 +142,14 @@ bool PacedSimulation::apply_scenario(std::uint64_t index) {
   const double t_now = static_cast<double>(index - 1) / options_.sample_rate_hz;
   for (;;) {
     LoopAction* a = nullptr;
-    if (next_by_time_ < by_time_.size() && by_time_[next_by_time_].at <= t_next + 1e-12)
-      a = &by_time_[next_by_time_++];
-    else if (next_by_cycle_ < by_cycle_.size() && by_cycle_[next_by_cycle_].at <= cycles_.cycles())
+    // A pause or a reset holds the model after the sample at its time; the others act from
+    // their time inside the step ahead.
+    if (next_by_time_ < by_time_.size()) {
+      const LoopAction& n = by_time_[next_by_time_];
+      const bool holds = n.kind == config::ScenarioActionKind::Pause || n.kind == config::ScenarioActionKind::Reset;
+      if (n.at <= (holds ? t_now : t_next) + 1e-12) a = &by_time_[next_by_time_++];
+    }
+    if (!a && next_by_cycle_ < by_cycle_.size() && by_cycle_[next_by_cycle_].at <= cycles_.cycles())
       a = &by_cycle_[next_by_cycle_++];
     if (!a) return true;
     // From its own time within the step ahead (a speed command may start there), else now.

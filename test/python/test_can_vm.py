@@ -257,12 +257,13 @@ def test_backpressure_from_a_tbf_qdisc_is_counted_and_safety_frames_go_first(vm)
     assert c["backpressure"] > 0 and c["dropped"] > 0, c["text"]
     assert c["model_time"] / c["wall"] > 0.3, "the simulator keeps running"
     frames = ours(vm, "backpressure.candump")
-    # Frames the run made: cam state 100 Hz (--cam-state-hz), contacts 200 Hz, accelerometer
-    # frames 333 Hz, in model time. The bucket (100 kbit/s: about 170 frames/s) passes less
-    # than that whether the VM runs at a third of real time or at full speed, but always the
-    # cam state: the share delivered follows priority.
+    # Frames the run made: cam state 50 Hz (--cam-state-hz), contacts 200 Hz, accelerometer
+    # frames 333 Hz, in model time. The bucket (60 kbit/s of 72-byte CAN FD skbs: about 104
+    # frames/s) passes less than that whether the VM runs at 0.3 of real time (178 frames/s) or
+    # at full speed, but always the cam state and status (60 frames/s): the share delivered
+    # follows priority. (At 100 kbit/s a VM at 0.43 of real time made too few to fill the queue.)
     t = c["model_time"]
-    made = {0x100: 100 * t, 0x112: 200 * t, 0x122: 10000 / 30 * t}
+    made = {0x100: 50 * t, 0x112: 200 * t, 0x122: 10000 / 30 * t}
     share = {i: sum(1 for f in frames if f[2] == i) / n for i, n in made.items()}
     assert share[0x100] >= 0.95, share
     assert share[0x122] < 0.8 and share[0x122] <= share[0x112] + 0.02, share

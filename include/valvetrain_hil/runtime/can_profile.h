@@ -16,8 +16,8 @@ enum class CanBusKind { Fd, Classic };
 
 /// Accelerometer samples per frame: vt_accel_* (FD, 64 bytes) and vt_accel_classic_* (8 bytes).
 inline constexpr int kFdAccelBatch = 30, kClassicAccelBatch = 3;
-/// Virtual sensor samples per vt_sensor_* frame (FD, 64 bytes: 15 floats), and frames.
-inline constexpr int kSensorBatch = 15, kMaxCanSensors = 4;
+/// Virtual sensor samples per vt_sensor_* frame (FD, 64 bytes: 15 floats).
+inline constexpr int kSensorBatch = 15;
 
 struct CanRates {
   double cam_state_hz = 1000.0;  ///< classic: the state and time frame pair

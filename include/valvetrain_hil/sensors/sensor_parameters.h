@@ -33,6 +33,9 @@ struct SensorDynamics {
   double corner_hz = 0.0;                         ///< LowPass
 };
 
+/// Channels on the CAN bus at most (vt_sensor_0..3 of config/valvetrain_hil.dbc).
+inline constexpr int kMaxCanSensors = 4;
+
 struct VirtualSensorParameters {
   std::string name;     ///< the channel's name (topic and column), e.g. "valve_accel_in_2"
   Quantity quantity = Quantity::ValveAcceleration;
