@@ -1,6 +1,6 @@
 // make bench, the two models side by side in one run (this machine is shared and noisy:
 // compare ratios): the default engine, all eight elements, 1100 r/min, samples at 20 kHz
-// filled as a consumer would read them. Writes the "models" object of bench/results.json
+// filled as the node reads them (every sample, the shaft's node profile at the 1 kHz state rate). Writes the "models" object of bench/results.json
 // (models.realtime, models.reference) and the real-time model's cost against the number of
 // active elements.
 #include "valvetrain_hil/config/engine_loader.h"
@@ -35,6 +35,7 @@ Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const st
   Measured m;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 1; k <= n; ++k) {
+    s.want_shaft_nodes = k % 20 == 0;  // as the node reads them: the shaft profile at its 1 kHz state rate
     sim->sample_at(k / 20000.0, s);
     if (k <= 20)  // the first millisecond: what the error is measured over
       for (const auto& el : s.elements) m.normal_forces.push_back(el.normal_force_N);
@@ -71,7 +72,8 @@ int main(int argc, char** argv) {
   const auto& all_elements = engine.active_elements;
   nlohmann::json out;
   const model::RealtimeModel probe(engine, all_elements, model::SpeedProfile::constant(1.0));
-  out["scenario"] = {{"config", config}, {"elements", all_elements}, {"cam_rpm", 1100}, {"sample_rate_hz", 20000}};
+  out["scenario"] = {{"config", config}, {"elements", all_elements}, {"cam_rpm", 1100}, {"sample_rate_hz", 20000},
+                     {"shaft_node_profile_hz", 1000}};
   std::printf("%-10s %10s %10s %12s %14s\n", "model", "simulated", "RTF", "steps/s", "RHS evals/s");
   std::fflush(stdout);
   const Measured rt = run(runtime::ModelKind::Realtime, engine, all_elements, 1.0);

@@ -145,6 +145,7 @@ struct RealtimeModel::Element {
   // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
   bool engaged = true, engage_request = true;
   double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
+  double film_decay = 0.0, film_decay_step = -1.0;  // exp(-h / tau_track) for the step h
 };
 
 RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
@@ -516,7 +517,11 @@ void RealtimeModel::update_films(double h) {
   for (auto& el : elements_) {
     if (!(el.lub.normal_force > 0.0) || !(el.rho > 0.0)) continue;  // separated: film held
     const double target = el.lub.film_dh_m;
-    const double relaxed = target + (el.film - target) * std::exp(-h / el.contact.track_time_s);
+    if (h != el.film_decay_step) {  // the step is fixed: its relaxation factor once
+      el.film_decay_step = h;
+      el.film_decay = std::exp(-h / el.contact.track_time_s);
+    }
+    const double relaxed = target + (el.film - target) * el.film_decay;
     // Thinning is limited by the squeeze film, h' >= -K h^1.5, whose solution is exact:
     // h^-1/2 grows by K t / 2 (an explicit step of it thins too fast at a 50 us step).
     if (target < el.film) {
@@ -700,11 +705,12 @@ void RealtimeModel::output(Sample& out) {
   out.node_deflection_z_m.resize(static_cast<std::size_t>(nodes));
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
   // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
+  const bool nodes_wanted = out.want_shaft_nodes || !prescribed_drive_;  // a compliant drive's torque reads node 0
   const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams,
                                 double* slopes) {
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
     std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
-    mv(p.nodes_out, s.output_in.data(), at_nodes);
+    if (nodes_wanted) mv(p.nodes_out, s.output_in.data(), at_nodes);
     mv(p.cams_out, s.output_in.data(), at_cams);
     if (slopes) mv(p.slopes_out, s.output_in.data(), slopes);
   };

@@ -109,6 +109,7 @@ class SimulatorNode {
     if (!(state_rate > 0) || std::abs(decimation - std::round(decimation)) > 1e-9)
       throw std::runtime_error("~state_rate " + std::to_string(state_rate) + " Hz must divide ~sample_rate " +
                                std::to_string(o.sample_rate_hz) + " Hz");
+    o.shaft_nodes_every = static_cast<int>(std::round(decimation));  // CamshaftState's samples only
     const double start_speed = pnh_.param("cam_speed_rad_s", 700.0 * M_PI / 30.0);
     const std::string model_name = pnh_.param<std::string>("model", "realtime");
     const runtime::ModelKind kind = runtime::model_from_name(model_name);

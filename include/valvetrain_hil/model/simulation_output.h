@@ -41,6 +41,10 @@ struct Sample {
   std::vector<double> node_deflection_y_m;       ///< per shaft node
   std::vector<double> node_deflection_z_m;       ///< per shaft node
   std::vector<double> node_angular_deviation_rad;  ///< per shaft node
+  /// Set by the caller: false when this sample's node vectors are not wanted (the node reads
+  /// them at its state rate only). A model may then leave them as they were: the real-time
+  /// model does, saving a third of its output's work.
+  bool want_shaft_nodes = true;
 };
 
 /// Names and geometry that stay fixed for a run.

@@ -48,6 +48,9 @@ struct PacedOptions {
   double max_catch_up = 2.0;        ///< ticks' worth of samples one tick may integrate
   double speed_ramp_rad_s2 = 50.0;  ///< live speed changes ramp at this rate
   RunMode mode = RunMode::Realtime;
+  /// The shaft's node profile (CamshaftState) on every n-th sample only; the node sets its
+  /// state-rate decimation (the other samples' node vectors are not filled).
+  int shaft_nodes_every = 1;
   OverloadPolicy overload;
   RealtimeSetupRequest realtime;
 };
