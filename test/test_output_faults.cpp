@@ -256,7 +256,11 @@ TEST(OutputFaults, TheBridgeInjectsOnCommandAndLogsWhatItDid) {
   std::vector<std::string> notes;
   int marked = 0;
   CanLog log;
-  log.frame = [&](const can::CanFrame&, bool sent, const char* fault) { marked += sent && fault; };
+  int during = 0;
+  log.frame = [&](const can::CanFrame&, bool sent, const char* fault) {
+    marked += sent && fault && fault != kDuringFault;
+    during += sent && fault == kDuringFault;
+  };
   log.note = [&](double, double, const std::string& text) { notes.push_back(text); };
   CanBridge bridge(loop, speed, bus.a(), CanBridgeOptions(), log);
   OutputFaultSpec f = fault(OutputFaultKind::BadCrc, 0.02, "vt_cam_state");
@@ -275,6 +279,7 @@ TEST(OutputFaults, TheBridgeInjectsOnCommandAndLogsWhatItDid) {
     if (fr.id == VALVETRAIN_HIL_VT_CAM_STATE_FRAME_ID && !crc_ok(fr)) ++bad;
   EXPECT_EQ(bad, 20);
   EXPECT_EQ(marked, 20);
+  EXPECT_GE(during, 10);  // the contact (4) and accelerometer (6 or 7) frames of those 20 ms
   EXPECT_EQ(bridge.counts().faulted, 20u);
   ASSERT_EQ(bridge.fault_events().size(), 2u);
   ASSERT_EQ(notes.size(), 2u);

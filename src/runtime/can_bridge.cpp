@@ -9,6 +9,8 @@
 
 namespace valvetrain_hil::runtime {
 
+const char kDuringFault[] = "window open";
+
 CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bus, CanBridgeOptions o, CanLog log)
     : loop_(loop), speed_(speed), bus_(bus), options_(o), log_(std::move(log)),
       encoder_(loop.layout(), o.profile.kind), torque_(o.torque, o.profile.rates.cam_state_hz), bench_(o.bench_speed),
@@ -78,7 +80,9 @@ bool CanBridge::try_send(const can::CanFrame& f, const char* fault) {
     case can::SendResult::Sent:
       ++counts_.sent;
       if (bus_state_ == can::BusState::BusOff) bus_state_ = can::BusState::Active;  // it is sending again
-      if (log_.frame) log_.frame(f, true, fault);
+      // Every frame that leaves while a fault window is open is marked: by the fault that
+      // touched it, else as sent during one.
+      if (log_.frame) log_.frame(f, true, fault ? fault : (faults_.any_active() ? kDuringFault : nullptr));
       return true;
     case can::SendResult::Backpressure: ++counts_.backpressure; return false;
     case can::SendResult::Down: ++counts_.bus_down; return false;

@@ -47,8 +47,13 @@ struct CanBridgeOptions {
 };
 
 /// Where the bridge's traffic is logged (either may be empty): every frame sent and received,
-/// with the name of the injected fault that touched it (nullptr: none), and the notes: each
+/// with the name of the injected fault that touched it (kDuringFault: untouched, but sent
+/// while a fault window is open; nullptr: none), and the notes: each
 /// fault window's start and end, each frame a fault withheld, the bench controller's alarms.
+/// The mark of a frame sent untouched while a fault window is open (one object: compare the
+/// pointer).
+extern const char kDuringFault[];
+
 struct CanLog {
   std::function<void(const can::CanFrame&, bool sent, const char* fault)> frame;
   std::function<void(double model_time_s, double wall_time_s, const std::string& text)> note;
