@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Counts test cases in the JUnit XML files under a results folder and prints the closing
 line "N passed, N failed[, N skipped]"; lists every failing case. An expected result file
-that is missing (a test binary that did not run, a runner that crashed) counts as a failure.
+that is missing (a test binary that did not run, a runner that crashed) counts as a failure, and
+so does one that holds no test case (rostest reports SUCCESS for a test script that crashed
+before its tests: found when one did).
 Exit 1 if any failed or errored, or if no test ran at all.
 
 usage: test_summary.py RESULTS_DIR [EXPECTED_FILE_NAME ...]"""
@@ -26,7 +28,11 @@ def main(root, expected):
             failed += 1
             failures.append(f"{f.name}: unreadable result file ({e})")
             continue
-        for case in tree.iter("testcase"):
+        cases = list(tree.iter("testcase"))
+        if f.name in expected and not cases:
+            failed += 1
+            failures.append(f"{f.name}: no test case in it (did the test script crash before its tests?)")
+        for case in cases:
             name = f"{case.get('classname', '')}.{case.get('name', '')}"
             if case.find("failure") is not None or case.find("error") is not None:
                 failed += 1
