@@ -246,7 +246,9 @@ actions:
   const double model_t = loop.status().model_time_s;
   loop.stop();
   EXPECT_TRUE(saw_paused);
-  // 1 s of wall clock, 0.4 s of it paused: 0.6 s of model time (the pace's start-up aside).
-  EXPECT_NEAR(model_t, 0.6, 0.05);
+  // 1 s of wall clock, 0.4 s of it paused: 0.6 s of model time at most (0.60 measured; less on
+  // a machine too busy for the pace, which this test does not judge).
+  EXPECT_LT(model_t, 0.6 + 0.03);
+  EXPECT_GT(model_t, 0.3);
   EXPECT_NEAR(loop.scenario_applied_at(0), 0.1, 1e-9);
 }
