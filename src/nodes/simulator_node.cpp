@@ -167,6 +167,7 @@ class SimulatorNode {
     // faults once the CAN side is open.
     if (const std::string file = pnh_.param<std::string>("scenario_file", ""); !file.empty()) {
       scenario_ = std::make_unique<config::Scenario>(config::load_scenario_file(file, engine_elements_));  // ConfigError: refused
+      check_scenario_elements(*scenario_);
       scenario_origin_ = loop_->set_scenario(*scenario_);  // invalid_argument: refused, naming the action
       scenario_file_ = file;
       ROS_INFO("scenario %s: %zu action(s) from model time 0", file.c_str(), scenario_->actions.size());
@@ -334,6 +335,15 @@ class SimulatorNode {
       ROS_ERROR("scenario %s: its faults are not injected: %s", scenario_file_.c_str(), e.what());
     }
   }
+  /// A scenario's `elements` must be the node's (~active): the node cannot change them.
+  void check_scenario_elements(const config::Scenario& s) const {
+    if (s.elements.empty() || s.elements == loop_->layout().element_names) return;
+    std::string want, have;
+    for (const auto& e : s.elements) want += (want.empty() ? "" : ",") + e;
+    for (const auto& e : loop_->layout().element_names) have += (have.empty() ? "" : ",") + e;
+    throw std::runtime_error(s.file + ": the scenario's elements (" + want + ") are not the node's (" + have +
+                             "): start the node with ~active " + want);
+  }
   bool has_faults(const config::Scenario& s) const {
     for (const auto& a : s.actions)
       if (a.kind == config::ScenarioActionKind::Fault) return true;
@@ -342,6 +352,7 @@ class SimulatorNode {
   bool on_run_scenario(RunScenario::Request& q, RunScenario::Response& r) {
     try {
       auto next = std::make_unique<config::Scenario>(config::load_scenario_file(q.scenario_file, engine_elements_));
+      check_scenario_elements(*next);
       if (has_faults(*next) && !bridge_ready_.load())
         throw std::runtime_error("the scenario injects output faults and the CAN side is not open (~can/interface; "
                                  "`memory` needs no bus)");
