@@ -39,16 +39,11 @@ template <typename T>
 T dowson_higginson_min_film(const T& load_N, const T& entraining_velocity_m_s, const T& radius_m,
                             double length_m, double reduced_modulus_Pa, double viscosity_Pa_s,
                             double pressure_viscosity_1_Pa) {
-  using std::exp;
-  using std::log;
+  using std::pow;
   const T u_abs = entraining_velocity_m_s >= 0.0 ? entraining_velocity_m_s : T(-entraining_velocity_m_s);
   const T er = reduced_modulus_Pa * radius_m;
-  // U^0.70 G^0.54 W'^-0.13 as one exponential of the weighted logs: the same law, in a third of
-  // the time of three powers (it is evaluated for every element at every step of the
-  // real-time model).
-  return radius_m * 2.65 *
-         exp(0.70 * log(viscosity_Pa_s * u_abs / er + 1e-30) + 0.54 * std::log(pressure_viscosity_1_Pa * reduced_modulus_Pa) -
-             0.13 * log(load_N / (er * length_m)));
+  return radius_m * 2.65 * pow(viscosity_Pa_s * u_abs / er + 1e-30, 0.70) *
+         pow(pressure_viscosity_1_Pa * reduced_modulus_Pa, 0.54) * pow(load_N / (er * length_m), -0.13);
 }
 
 /// The same for doubles; NaN where the law does not apply (load, radius or length not positive).
