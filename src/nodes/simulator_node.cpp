@@ -356,15 +356,7 @@ class SimulatorNode {
       if (has_faults(*next) && !bridge_ready_.load())
         throw std::runtime_error("the scenario injects output faults and the CAN side is not open (~can/interface; "
                                  "`memory` needs no bus)");
-      if (bridge_ready_.load()) {  // check its faults before anything runs
-        runtime::OutputFaultInjector check(can_options_.profile.kind);
-        for (const auto& a : next->actions)
-          if (a.kind == config::ScenarioActionKind::Fault) try {
-              check.schedule(a.fault, a.at, a.where);
-            } catch (const std::invalid_argument& e) {
-              throw std::runtime_error(a.where + ": " + e.what());
-            }
-      }
+      if (bridge_ready_.load()) bridge_->check_faults(*next);  // before anything runs
       const auto origin = loop_->set_scenario(*next);
       if (bridge_ready_.load()) bridge_->schedule_faults(*next, origin);
       std::lock_guard<std::mutex> lock(scenario_mutex_);

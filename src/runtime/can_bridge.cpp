@@ -32,19 +32,23 @@ CanBridge::CanBridge(PacedSimulation& loop, SpeedArbiter& speed, can::CanBus& bu
   }
 }
 
-void CanBridge::schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin) {
-  std::vector<Injection> faults;
+void CanBridge::check_faults(const config::Scenario& scenario) const {
+  OutputFaultInjector check(options_.profile.kind);
   for (const auto& a : scenario.actions) {
     if (a.kind != config::ScenarioActionKind::Fault) continue;
     try {
-      (void)fault_frame_id(a.fault, options_.profile.kind);  // refused here, on the caller's thread
-      OutputFaultInjector check(options_.profile.kind);
-      check.schedule(a.fault, a.at, a.where);
+      check.schedule(a.fault, a.at, a.where);  // what it refuses, it refuses on the caller's thread
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(a.where + ": " + e.what());
     }
-    faults.push_back({a.fault, a.at.after(origin), a.where, scenario.seed});
   }
+}
+
+void CanBridge::schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin) {
+  check_faults(scenario);
+  std::vector<Injection> faults;
+  for (const auto& a : scenario.actions)
+    if (a.kind == config::ScenarioActionKind::Fault) faults.push_back({a.fault, a.at.after(origin), a.where, scenario.seed});
   std::lock_guard<std::mutex> lock(inject_mutex_);
   injections_.insert(injections_.end(), faults.begin(), faults.end());
 }

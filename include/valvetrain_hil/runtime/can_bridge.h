@@ -77,6 +77,9 @@ class CanBridge {
   /// `origin`: PacedSimulation::set_scenario's) falls on. Any thread.
   /// @throws std::invalid_argument naming the action (file:line) for a fault it cannot inject
   void schedule_faults(const config::Scenario& scenario, config::ScenarioTime::Origin origin = {});
+  /// The same checks without scheduling anything (before a scenario changes the model).
+  /// @throws std::invalid_argument naming the action (file:line)
+  void check_faults(const config::Scenario& scenario) const;
   /// A measured bench angle from elsewhere than the bus (the node's ~bench_angle topic), for
   /// the phase lock; any thread (taken at the next receive()).
   void take_bench_angle(double stamp_s, double angle_rad);
