@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <functional>
+#include <string>
 #include <random>
 
 using namespace valvetrain_hil;
@@ -69,7 +71,16 @@ double rms_error_after(const Trace& tr, double t0) {
   return std::sqrt(s / n);
 }
 
-double max_abs_error_after(const Trace& tr, double t0, double t1 = 1e9) {
+double max_abs_error_after(const Trace& tr, double t0, double t1 = 1e9);
+
+/// The figures the README quotes, printed and in the JUnit XML.
+void report(const char* what, double rms_rad, double max_rad) {
+  std::printf("%s: phase error %.3f deg RMS, %.3f deg peak\n", what, rms_rad / kDeg, max_rad / kDeg);
+  ::testing::Test::RecordProperty(std::string(what) + "_rms_deg", std::to_string(rms_rad / kDeg));
+  ::testing::Test::RecordProperty(std::string(what) + "_peak_deg", std::to_string(max_rad / kDeg));
+}
+
+double max_abs_error_after(const Trace& tr, double t0, double t1) {
   double m = 0.0;
   for (std::size_t i = 0; i < tr.t.size(); ++i)
     if (tr.t[i] >= t0 && tr.t[i] < t1) m = std::max(m, std::abs(tr.error[i]));
@@ -87,6 +98,7 @@ TEST(PhaseLock, FollowsADriftingBenchIntoTheLockBandWithoutASpeedStep) {
   EXPECT_EQ(lock.state(), PhaseLock::State::Locked);
   // The wander followed within the lock band (0.5 deg) at every frame, 0.2 deg RMS, through
   // the stamps' +-100 us jitter (+-0.4 deg of angle at this speed).
+  report("wander", rms_error_after(tr, 2.0), max_abs_error_after(tr, 2.0));
   EXPECT_LT(max_abs_error_after(tr, 2.0), lock.options().lock_band_rad);
   EXPECT_LT(rms_error_after(tr, 2.0), 0.2 * kDeg);
   EXPECT_NEAR(tr.error[1], 40 * kDeg, 2 * kDeg);
@@ -141,6 +153,7 @@ TEST(PhaseLock, FollowsABenchThatStopsTurningToRestInPhase) {
   EXPECT_LT(max_abs_error_after(tr, 5.0), lock.options().lock_band_rad);
   // The braking followed in the lock band once it runs (its onset, a step of 20 rad/s^2, within
   // 2 degrees).
+  report("braking", rms_error_after(tr, 2.0), max_abs_error_after(tr, 2.0, 3.5));
   EXPECT_LT(max_abs_error_after(tr, 2.0, 3.5), lock.options().lock_band_rad);
   EXPECT_LT(max_abs_error_after(tr, 0.5), 2.0 * kDeg);
   EXPECT_EQ(lock.counts().reindexes, 0u);

@@ -329,7 +329,7 @@ def test_integration_example_frames_and_faults_where_the_scenario_puts_them(vm):
     assert "scenario ramp_with_faults: 6 fault event(s), 100 frames faulted, 4 withheld" in text(vm, "integration.txt")
 
 
-def test_integration_example_the_controller_reacts_where_it_should(vm):
+def test_integration_example_the_controller_reacts_where_it_should(vm, record_property):
     """The stand-in controller's bench_status frames: heartbeat_lost 0.3 s after the last status
     before the gap (its timeout) and clear after the first one after it, bad_crc and counter after
     the first corrupted / frozen frame; within one report period (0.1 s) and the emulated CPU's
@@ -366,6 +366,11 @@ def test_integration_example_the_controller_reacts_where_it_should(vm):
     assert crc is not None and crc - first_bad <= slack
     counter = first("alarm_counter", 1, first_frozen - 1e-3)
     assert counter is not None and counter - first_frozen <= slack
+    for name, value in (("heartbeat_lost_after_last_status_s", lost - last_before_gap),
+                        ("heartbeat_back_after_status_s", back - first_after_gap),
+                        ("bad_crc_alarm_after_first_bad_s", crc - first_bad),
+                        ("counter_alarm_after_first_frozen_s", counter - first_frozen)):
+        record_property(name, f"{value:.3f}")  # the figures the README quotes
     # The simulator heard them: its log notes the controller's alarms.
     assert "bench_status: heartbeat_lost 1" in text(vm, "integration.faults")
     assert re.search(r"ALARM [\d.]+ heartbeat_lost 1", text(vm, "stub.txt"))
