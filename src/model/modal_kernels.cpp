@@ -68,6 +68,13 @@ VT_INLINE double dot_pair_fixed(int m_dyn, const double* a, const double* x, con
   return s;
 }
 
+template <int M>
+VT_INLINE void dot_pairs_fixed(int m_dyn, int k, const double* a, const double* x, const double* b, const double* y,
+                               double* out) {
+  const int m = M > 0 ? M : m_dyn;
+  for (int j = 0; j < k; ++j) out[j] = dot_pair_fixed<M>(m, a + j * m, x, b + j * m, y);
+}
+
 template <template <int> class F, int... Ms, typename... Args>
 VT_INLINE void dispatch(int m, std::integer_sequence<int, Ms...>, Args&&... args) {
   bool done = false;
@@ -90,7 +97,17 @@ struct DotPair {
   template <typename... A>
   static VT_INLINE void run(double& out, A... a) { out = dot_pair_fixed<M>(a...); }
 };
+template <int M>
+struct DotPairs {
+  template <typename... A>
+  static VT_INLINE void run(A... a) { dot_pairs_fixed<M>(a...); }
+};
 }  // namespace
+
+VT_CLONES void dot_pairs(int m, int k, const double* a, const double* x, const double* b, const double* y,
+                         double* out) {
+  dispatch<DotPairs>(m, std::make_integer_sequence<int, kFixedUpTo>(), m, k, a, x, b, y, out);
+}
 
 VT_CLONES double dot_pair(int m, const double* a, const double* x, const double* b, const double* y) {
   double out = 0.0;
@@ -119,6 +136,20 @@ VT_CLONES void matvec(int rows, int cols, const double* a, const double* x, doub
     const double* aj = a + static_cast<long>(j) * rows;
 #pragma omp simd
     for (int i = 0; i < rows; ++i) y[i] += aj[i] * s;
+  }
+}
+
+VT_CLONES void matvec_pair(int rows, int cols, const double* a, const double* x, const double* v, double* y,
+                           double* z) {
+  for (int i = 0; i < rows; ++i) y[i] = z[i] = 0.0;
+  for (int j = 0; j < cols; ++j) {
+    const double sx = x[j], sv = v[j];
+    const double* aj = a + static_cast<long>(j) * rows;
+#pragma omp simd
+    for (int i = 0; i < rows; ++i) {
+      y[i] += aj[i] * sx;
+      z[i] += aj[i] * sv;
+    }
   }
 }
 

@@ -16,9 +16,14 @@ void modal_accelerations(int m, const double* base, const double* input, double 
 
 /// a . x + b . y over m entries.
 double dot_pair(int m, const double* a, const double* x, const double* b, const double* y);
+/// out[j] = a_j . x + b_j . y for the k columns a_j, b_j (m each, contiguous) of A and B: k
+/// probes of one state in one call (the mode count dispatched once, not once per probe).
+void dot_pairs(int m, int k, const double* a, const double* x, const double* b, const double* y, double* out);
 
 /// y = alpha A x (+ y when accumulate), A column-major rows x cols.
 void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate, double* y);
+/// y = A x and z = A v in one pass over A (each as matvec with alpha 1 would give).
+void matvec_pair(int rows, int cols, const double* a, const double* x, const double* v, double* y, double* z);
 /// y = alpha A^T x (+ y when accumulate), A column-major rows x cols (y has cols entries).
 void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate,
                        double* y);

@@ -37,13 +37,17 @@ struct ShaftPart {
   // the DOF after the deflection at each node, camshaft_fe.h).
   Eigen::MatrixXd slopes_out;
   // Outputs from [modal coordinates; cam loads] in one product each: [at_nodes, +-residual_at_nodes]
-  // and [at_cams, +-residual] (the sign of the load: + forces in bending, - torques in torsion).
+  // and [at_cams, +-residual], in bending with the slopes' rows below (the sign of the load: +
+  // forces in bending, - torques in torsion).
   Eigen::MatrixXd nodes_out, cams_out;
   void build_outputs(double load_sign) {
     nodes_out.resize(at_nodes.rows(), modes + residual_at_nodes.cols());
     nodes_out << at_nodes, load_sign * residual_at_nodes;
-    cams_out.resize(at_cams.rows(), modes + residual.cols());
-    cams_out << at_cams, load_sign * residual;
+    cams_out.resize(at_cams.rows() + slopes_out.rows(), modes + residual.cols());
+    if (slopes_out.rows() > 0)
+      cams_out << at_cams, load_sign * residual, slopes_out;
+    else
+      cams_out << at_cams, load_sign * residual;
   }
   std::vector<double> hz;
 
@@ -111,7 +115,7 @@ struct RealtimeModel::Shaft {
   Eigen::VectorXd fy, fz, torque;
   Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
-  Eigen::VectorXd cy, cz, cphi, slope_y, slope_z;
+  Eigen::VectorXd cy, cz, cphi;  // bending: the cams' deflections, then their slopes
 };
 
 struct RealtimeModel::Element {
@@ -233,8 +237,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.drive_torque_on_torque = -(s.torsion_k_row0.tail(nodes - 1) * s.torsion.residual_at_nodes.bottomRows(nodes - 1));
   s.output_in = Eigen::VectorXd::Zero(std::max({s.y.nodes_out.cols(), s.z.nodes_out.cols(), s.torsion.nodes_out.cols()}));
   for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
-                             &s.phi_rate, &s.cy, &s.cz, &s.cphi, &s.slope_y, &s.slope_z})
+                             &s.phi_rate, &s.cphi})
     *v = Eigen::VectorXd::Zero(nc);
+  s.cy = Eigen::VectorXd::Zero(s.y.cams_out.rows());
+  s.cz = Eigen::VectorXd::Zero(s.z.cams_out.rows());
 
   // Profiles and contact parameters as the reference model's.
   std::map<std::string, int> profile_index;
@@ -380,15 +386,15 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   Eigen::Map<const Eigen::VectorXd> xz(x + s.z.offset, s.z.modes), vz(v + s.z.offset, s.z.modes);
   Eigen::Map<const Eigen::VectorXd> xt(x + s.torsion.offset, s.torsion.modes), vt(v + s.torsion.offset, s.torsion.modes);
   // Shaft motion at the cams: retained modes plus the other cams' last forces.
-  mv(s.y.at_cams, xy.data(), s.wy.data());
+  const auto at_cams = [](const ShaftPart& p, const double* x, const double* v, double* w, double* w_rate) {
+    kernels::matvec_pair(static_cast<int>(p.at_cams.rows()), p.modes, p.at_cams.data(), x, v, w, w_rate);
+  };
+  at_cams(s.y, xy.data(), vy.data(), s.wy.data(), s.wy_rate.data());
   mv(s.y.residual_lagged, s.fy.data(), s.wy.data(), 1.0, true);
-  mv(s.z.at_cams, xz.data(), s.wz.data());
+  at_cams(s.z, xz.data(), vz.data(), s.wz.data(), s.wz_rate.data());
   mv(s.z.residual_lagged, s.fz.data(), s.wz.data(), 1.0, true);
-  mv(s.y.at_cams, vy.data(), s.wy_rate.data());
-  mv(s.z.at_cams, vz.data(), s.wz_rate.data());
-  mv(s.torsion.at_cams, xt.data(), s.phi.data());
+  at_cams(s.torsion, xt.data(), vt.data(), s.phi.data(), s.phi_rate.data());
   mv(s.torsion.residual_lagged, s.torque.data(), s.phi.data(), -1.0, true);
-  mv(s.torsion.at_cams, vt.data(), s.phi_rate.data());
   for (auto& el : elements_) {
     const int j = el.cam;
     const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
@@ -706,17 +712,16 @@ void RealtimeModel::output(Sample& out) {
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
   // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
   const bool nodes_wanted = out.want_shaft_nodes || !prescribed_drive_;  // a compliant drive's torque reads node 0
-  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams,
-                                double* slopes) {
+  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
     std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
     if (nodes_wanted) mv(p.nodes_out, s.output_in.data(), at_nodes);
     mv(p.cams_out, s.output_in.data(), at_cams);
-    if (slopes) mv(p.slopes_out, s.output_in.data(), slopes);
   };
-  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data(), s.slope_y.data());
-  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data(), s.slope_z.data());
-  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data(), nullptr);
+  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data());
+  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data());
+  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data());
+  const int nc = static_cast<int>(elements_.size());  // the slopes follow the deflections in cy, cz
   const double* xt = x_.data() + s.torsion.offset;
   const double* vt = v_.data() + s.torsion.offset;
   if (prescribed_drive_) {
@@ -761,7 +766,7 @@ void RealtimeModel::output(Sample& out) {
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
     o.angular_deviation_rad = cphi[el.cam];
-    o.bending_slope_rad = el.cos_a * s.slope_y[el.cam] + el.sin_a * s.slope_z[el.cam];
+    o.bending_slope_rad = el.cos_a * cy[nc + el.cam] + el.sin_a * cz[nc + el.cam];
   }
   last_output_t_ = t_;
 }

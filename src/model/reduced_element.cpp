@@ -266,10 +266,13 @@ void ReducedElement::measure(const ProbeSet& set, const double* eta, const doubl
                              double u_dot, double u_ddot, const Forces& f, double* out) const {
   const int m = modes(), k = set.size();
   const double f_in = k_ct_ * u + c_ct_ * u_dot;
+  kernels::dot_pairs(m, k, set.on_eta.data(), eta, set.on_eta_dot.data(), eta_dot, out);
+  const double* s = set.scalars.data();  // k x 5, column-major
+  const double* c = set.on_correction.data();  // k x 3
+  const double* g = f.correction_N.data();
   for (int j = 0; j < k; ++j)
-    out[j] = kernels::dot_pair(m, set.on_eta.col(j).data(), eta, set.on_eta_dot.col(j).data(), eta_dot) +
-             set.scalars(j, 0) + set.scalars(j, 1) * u + set.scalars(j, 2) * u_dot + set.scalars(j, 3) * u_ddot +
-              set.scalars(j, 4) * f_in + set.on_correction.row(j).dot(f.correction_N);
+    out[j] += s[j] + s[j + k] * u + s[j + 2 * k] * u_dot + s[j + 3 * k] * u_ddot + s[j + 4 * k] * f_in +
+              (c[j] * g[0] + c[j + k] * g[1] + c[j + 2 * k] * g[2]);
 }
 
 Eigen::VectorXd ReducedElement::equilibrium(double u) const {

@@ -6,12 +6,16 @@ everywhere it is asserted (peak bending deflection within 5 %); where it does no
 measured level is held so that it cannot get worse unseen, and every number is printed
 (README, "Two models"): peak cam normal force (target 3 %, measured up to 9 % with eight
 elements), film RMS over the cycle (target 5 %, measured up to 5.2 %), peak angular deviation
-(target 5 %, measured up to 8.5 % with eight elements at 1100 r/min, 11 % in another build)."""
+(target 5 %, measured up to 8.5 % with eight elements at 1100 r/min, 11 % in another build).
+The same three signals over the whole cycle are asserted too: their RMS within 2 % and their
+correlation above 0.93 (measured within 1 % and at least 0.957): where a peak misses, it is a
+crest (the 1.3 kHz torsional ringing's phase at the angle's peak, an impact at the force's)."""
 import numpy as np
 import pytest
 
 from conftest import CONFIG, run_valvetrain
 
+WAVEFORMS = ("normal_force_N", "deflection_normal_m", "angular_deviation_rad")
 CASES = [(("In.2",), 700), (("In.2",), 900), (("In.2",), 1100), ("all", 700), ("all", 900), ("all", 1100)]
 
 
@@ -33,7 +37,15 @@ def test_realtime_against_reference(tmp_path, active, rpm):
     k = ref["time_s"] > ref["time_s"][-1] - 60 / rpm
     elements = sorted({h.rsplit(".", 1)[0] for h in ref if h.endswith(".normal_force_N")})
     worst = {"force": 0.0, "film": 0.0, "bending": 0.0, "angle": 0.0}
+    # Beside the issue's peaks, the waveforms over the cycle: RMS and correlation of the same
+    # three signals (a peak is one sample of an impact or of a ringing's crest; these are the
+    # whole cycle).
+    waveform = {q: [0.0, 1.0] for q in WAVEFORMS}  # worst RMS difference, lowest correlation
     for e in elements:
+        for q in WAVEFORMS:
+            a, b = ref[f"{e}.{q}"][k], rt[f"{e}.{q}"][k]
+            waveform[q][0] = max(waveform[q][0], abs(np.sqrt(np.mean(b ** 2) / np.mean(a ** 2)) - 1))
+            waveform[q][1] = min(waveform[q][1], np.corrcoef(a, b)[0, 1])
         peak = lambda d, q: np.nanmax(np.abs(d[f"{e}.{q}"][k]))  # noqa: E731
         rms = lambda d: np.sqrt(np.nanmean(d[f"{e}.film_thickness_m"][k] ** 2))  # noqa: E731
         worst["force"] = max(worst["force"], abs(peak(rt, "normal_force_N") / peak(ref, "normal_force_N") - 1))
@@ -42,7 +54,12 @@ def test_realtime_against_reference(tmp_path, active, rpm):
         worst["angle"] = max(worst["angle"], abs(peak(rt, "angular_deviation_rad") / peak(ref, "angular_deviation_rad") - 1))
     print(f"{len(elements)} element(s) at {rpm} r/min, worst over the elements: " +
           ", ".join(f"{q} {100 * v:.1f} %" for q, v in worst.items()))
+    print("  over the cycle, worst over the elements: " +
+          ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
     assert worst["bending"] < 0.05  # the issue's target
+    # Measured: RMS within 1.0 %, r >= 0.957 (eight elements at 1100 r/min the lowest).
+    for q, (rms_difference, r) in waveform.items():
+        assert rms_difference < 0.02 and r > 0.93, q
     # Measured levels held. The angular peak with eight elements at 1100 r/min moves with the
     # build (8.5 % Release, 11 % in make test-asan's RelWithDebInfo): a peak of its 2-4 kHz ringing.
     assert worst["force"] < 0.10 and worst["film"] < 0.06 and worst["angle"] < 0.12

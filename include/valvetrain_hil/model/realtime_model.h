@@ -43,13 +43,13 @@ namespace valvetrain_hil::model {
 /// exact flow, so the Rayleigh-overdamped high shaft modes set no step limit).
 enum class RealtimeScheme {
   /// In the kicks (velocity Verlet): static and quasi-static (inertial) response exact; a mode
-  /// at w is stepped as if at w (1 + (w h)^2 / 24), +7 % for the top retained mode at the
-  /// default step. Needs w h < 2.
+  /// at w is stepped as if at w (1 + (w h)^2 / 24), +1.6 % for the top retained mode at the
+  /// default step (w h = 2 pi / 10; +7 % at twice that step). Needs w h < 2.
   Verlet,
   /// In the exact flow with filtered kicks (Gautschi's method, modal_flow.h): every retained
   /// frequency exact at any step; the quasi-static inertia of the top modes is over by
-  /// ((w h / 2) / sin(w h / 2))^2, 14 % at the default step (peak cam force -3 %, measured).
-  /// Needs w h < pi.
+  /// ((w h / 2) / sin(w h / 2))^2, 3.4 % at the default step and 14 % at twice it (peak cam
+  /// force of In.2 at 700 r/min -1.3 % and -3.1 %, measured). Needs w h < pi.
   Trigonometric,
 };
 const char* to_string(RealtimeScheme s);
