@@ -129,8 +129,9 @@ TEST(RealtimeModel, LinearisedModesMatchTheReferenceBelowTheCutOff) {
     }
   }
   std::printf("%zu modes below 4 kHz, largest difference %.2f %%\n", reference.size(), 100 * worst);
-  // Measured 1.5 % (two shaft-element modes near 1.05 and 1.28 kHz); the issue asks 1 %.
-  EXPECT_LT(worst, 0.02);
+  // The issue's 1 %: measured 0.83 % (1.5 % before the element's dropped inertia rode on the
+  // shaft at the cam: the shaft-element modes near 1.05 and 1.28 kHz were high).
+  EXPECT_LT(worst, 0.01);
 }
 
 TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {
@@ -285,5 +286,5 @@ TEST(RealtimeModel, TheTappetLeavesTheCamNearTheReferencesSpeed) {
   };
   const double rt = lift_off_rpm(runtime::ModelKind::Realtime), ref = lift_off_rpm(runtime::ModelKind::Reference);
   std::printf("In.2 lift-off speed: real-time %.0f r/min, reference %.0f r/min (%+.1f %%)\n", rt, ref, 100 * (rt / ref - 1));
-  EXPECT_NEAR(rt / ref, 1.0, 0.05);  // measured -1.4 %
+  EXPECT_NEAR(rt / ref, 1.0, 0.05);  // measured -4.7 % (-0.6 % before the shaft's acceleration entered the input)
 }

@@ -114,6 +114,7 @@ struct RealtimeModel::Shaft {
   // Forces of the last evaluation at each cam (the lagged coupling through the residual).
   Eigen::VectorXd fy, fz, torque;
   Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
+  Eigen::VectorXd wy_accel, wz_accel;  // the shaft's acceleration at the cams (the previous step's)
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
   Eigen::VectorXd cy, cz, cphi;  // bending: the cams' deflections, then their slopes
 };
@@ -237,7 +238,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.drive_torque_on_torque = -(s.torsion_k_row0.tail(nodes - 1) * s.torsion.residual_at_nodes.bottomRows(nodes - 1));
   s.output_in = Eigen::VectorXd::Zero(std::max({s.y.nodes_out.cols(), s.z.nodes_out.cols(), s.torsion.nodes_out.cols()}));
   for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
-                             &s.phi_rate, &s.cphi})
+                             &s.phi_rate, &s.cphi, &s.wy_accel, &s.wz_accel})
     *v = Eigen::VectorXd::Zero(nc);
   s.cy = Eigen::VectorXd::Zero(s.y.cams_out.rows());
   s.cz = Eigen::VectorXd::Zero(s.z.cams_out.rows());
@@ -289,7 +290,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.z.offset = s.y.offset + s.y.modes;
   s.torsion.offset = s.z.offset + s.z.modes;
   n_ = s.torsion.offset + s.torsion.modes;
-  for (auto* v : {&x_, &v_, &a_, &v_pred_}) v->assign(static_cast<std::size_t>(n_), 0.0);
+  for (auto* v : {&x_, &v_, &a_, &v_pred_, &shaft_accel_}) v->assign(static_cast<std::size_t>(n_), 0.0);
   // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
   own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
   own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
@@ -395,6 +396,13 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   mv(s.z.residual_lagged, s.fz.data(), s.wz.data(), 1.0, true);
   at_cams(s.torsion, xt.data(), vt.data(), s.phi.data(), s.phi_rate.data());
   mv(s.torsion.residual_lagged, s.torque.data(), s.phi.data(), -1.0, true);
+  if (!options_.shaft_inertia_at_cams) {
+    s.wy_accel.setZero();
+    s.wz_accel.setZero();
+  } else {
+    mv(s.y.at_cams, shaft_accel_.data() + s.y.offset, s.wy_accel.data());
+    mv(s.z.at_cams, shaft_accel_.data() + s.z.offset, s.wz_accel.data());
+  }
   for (auto& el : elements_) {
     const int j = el.cam;
     const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
@@ -409,9 +417,14 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + s.phi_rate[j];
     el.u = el.lift.lift_m + wn;
     el.u_dot = quasi_static_ ? 0.0 : el.lift.velocity_m_rad * el.w_local + wn_rate;
-    // The input's acceleration from the cam alone (the shaft's share is of the retained modes).
+    // The input's acceleration: the cam's, and with the valve off its seat the shaft's along
+    // the tappet axis, the previous step's (the dropped modes' inertia rides on the shaft at
+    // the cam too: without it the shaft-element modes were 1.2-1.6 % high). Not in the seated
+    // base: there, with the lash open, the light tappet side's share of it taken explicitly
+    // diverged at cut-offs of 0.8 and 1.5 kHz (measured), and its lobe is on the base circle.
     el.u_ddot = quasi_static_ ? 0.0 : el.lift.pseudo_accel_m_rad2 * el.w_local * el.w_local +
                                           el.lift.velocity_m_rad * drive.accel_rad_s2;
+    if (el.base == 0) el.u_ddot += el.cos_a * s.wy_accel[j] + el.sin_a * s.wz_accel[j];
     el.forces = coupling_only
                     ? el.model->coupling(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset,
                                          stiffness_in_kicks_, el.forces)
@@ -540,6 +553,14 @@ void RealtimeModel::update_films(double h) {
   }
 }
 
+void RealtimeModel::store_shaft_accelerations(const double* v) {
+  const Shaft& s = *shaft_;
+  for (int i = s.y.offset; i < n_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    shaft_accel_[k] = a_[k] - own_damping_[k] * v[k] - (stiffness_in_kicks_ ? 0.0 : own_stiffness_[k] * x_[k]);
+  }
+}
+
 bool RealtimeModel::step(double h) {
   // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
   // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
@@ -552,6 +573,7 @@ bool RealtimeModel::step(double h) {
                          a_.data(), x_.data(), v_.data(), v_pred_.data());
   t_ += h;
   evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
+  if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_pred_.data());
   const double check = kernels::closing_kick(n_, half_kick_.data(), a_.data(), v_.data());
   update_films(h);
   seat_contacts();
@@ -663,6 +685,7 @@ double RealtimeModel::static_state(double t, std::vector<double>& x) {
 
 void RealtimeModel::reset(double t0) {
   quasi_static_ = true;
+  std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
   for (auto& el : elements_) el.forces = ReducedElement::Forces();
   shaft_->fy.setZero();
   shaft_->fz.setZero();
@@ -690,7 +713,9 @@ void RealtimeModel::reset(double t0) {
   // Films at their steady value, then the state's accelerations.
   static_state(t0, x0);
   for (auto& el : elements_) el.film = std::max(el.lub.film_dh_m, 1e-9);
+  std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
   evaluate(t0, x_.data(), v_.data(), a_.data(), true);
+  if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_.data());
   steps_ = 0;
   evaluations_ = 0;
   failure_.clear();
@@ -776,8 +801,9 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   // reference's modal analysis assumes), input at rest, no friction; the Jacobian of the
   // accelerations by central differences. The modal coordinates have unit mass, so the
   // eigenvalues of -A are w^2 (A is not exactly symmetric: the lagged shaft coupling).
-  const std::vector<double> x_saved = x_, v_saved = v_, a_saved = a_;
+  const std::vector<double> x_saved = x_, v_saved = v_, a_saved = a_, shaft_accel_saved = shaft_accel_;
   const double t_saved = t_;
+  std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
   std::vector<int> bases_saved;
   for (const auto& el : elements_) bases_saved.push_back(el.base);
   linearising_ = quasi_static_ = true;
@@ -803,8 +829,23 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
     accelerations(xm, am);
     for (int r = 0; r < n_; ++r) jac(r, c) = (ap[static_cast<std::size_t>(r)] - am[static_cast<std::size_t>(r)]) / (2 * h);
   }
+  // The inertia the elements' dropped modes add to the shaft at the cams (the input's
+  // acceleration, which the step takes from the previous step): a = A x + G a, so the modes
+  // are those of (I - G)^-1 A.
+  Eigen::MatrixXd added = Eigen::MatrixXd::Zero(n_, n_);
+  if (options_.shaft_inertia_at_cams) {
+    accelerations(x, am);
+    for (int c = shaft_->y.offset; c < n_; ++c) {
+      const double h = 1.0;  // m/s^2 (linear in it)
+      shaft_accel_[static_cast<std::size_t>(c)] = h;
+      accelerations(x, ap);
+      shaft_accel_[static_cast<std::size_t>(c)] = 0.0;
+      for (int r = 0; r < n_; ++r) added(r, c) = (ap[static_cast<std::size_t>(r)] - am[static_cast<std::size_t>(r)]) / h;
+    }
+  }
   linearising_ = quasi_static_ = false;
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(-jac, false).eigenvalues();
+  const Eigen::MatrixXd mass = Eigen::MatrixXd::Identity(n_, n_) - added;
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(mass.partialPivLu().solve(-jac), false).eigenvalues();
   std::vector<double> hz;
   for (int i = 0; i < ev.size(); ++i) hz.push_back(std::sqrt(std::max(0.0, ev[i].real())) / (2 * M_PI));
   std::sort(hz.begin(), hz.end());
@@ -818,6 +859,7 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   x_ = x_saved;
   v_ = v_saved;
   t_ = t_saved;
+  shaft_accel_ = shaft_accel_saved;
   evaluate(t_, x_.data(), v_.data(), a_.data(), true);
   a_ = a_saved;
   return hz;

@@ -1,5 +1,7 @@
 """Solver trouble in the offline tools (issue 9): exit status 2, one message with the time and the
 element, and no output file written (not even a partial one)."""
+import re
+
 from conftest import CONFIG, run_valvetrain
 
 
@@ -8,7 +10,10 @@ def test_a_run_that_leaves_the_valve_trains_range_exits_2_naming_contact_element
     p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 10000, "--duration", 0.1,
                        "--active", "In.2", "--out", out, "--out", tmp_path / "x.csv")
     assert p.returncode == 2, p.stderr
-    assert "left the range of a valve train: In.2 cam-tappet force" in p.stderr and " at t = " in p.stderr, p.stderr
+    # Which contact goes first at ten times the engine's speed is the model's business; that it
+    # is named, with its force and the time, is the message's.
+    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) force "
+                     r"[0-9.]+ N at t = [0-9.]+ s", p.stderr), p.stderr
     assert "nothing was written" in p.stderr
     assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())
 

@@ -10,7 +10,9 @@
 //    along the three contacts that can open, an algebraic contact balance) in two bases, the
 //    valve off its seat and on it, switched when the valve reaches or leaves its seat (the
 //    seat's stiffness never enters the open base's coordinates: there it would be a ~6 kHz
-//    mode at any cut-off, which set the step's stability and rang on after seating);
+//    mode at any cut-off, which set the step's stability and rang on after seating); its input
+//    acceleration includes the shaft's at the cam (the previous step's), so the dropped modes'
+//    inertia rides on the shaft too;
 //  - the EHL film and friction (cam_tappet_contact.h's lubricated part) once per step, the
 //    film advanced by its exact relaxation toward the Dowson-Higginson value, limited by the
 //    squeeze film, so its 10 us time constant sets no step limit.
@@ -60,6 +62,10 @@ struct RealtimeModelOptions {
   /// Fixed step [s]; 0: from steps_per_period.
   double step_s = 0.0;
   RealtimeScheme scheme = RealtimeScheme::Verlet;
+  /// The shaft's acceleration at a cam in its element's input acceleration (the previous
+  /// step's; with the valve off its seat): the element's dropped modes' inertia then rides on
+  /// the shaft too. Off only to measure what it does.
+  bool shaft_inertia_at_cams = true;
 };
 
 class RealtimeModel {
@@ -154,6 +160,10 @@ class RealtimeModel {
   int n_ = 0;  // modal coordinates in all
   std::vector<double> x_, v_, v_pred_;
   std::vector<double> a_;  // coupling accelerations of the last evaluation
+  // The shaft coordinates' full accelerations of the last step, for the elements' input
+  // acceleration (the dropped modes' inertia moves with the shaft at the cam).
+  std::vector<double> shaft_accel_;
+  void store_shaft_accelerations(const double* v);
   std::vector<double> own_stiffness_, own_damping_;  // w_i^2, c_ii per coordinate
   // Each coordinate's flow over flow_step_ (ModalFlow, by component for the step's loops) and
   // its half kick h/2 psi.
