@@ -1,6 +1,7 @@
 """`valvetrain simulate` outputs read back by independent readers: Debian's python rosbag,
 the `rosbags` package (pure Python, its own parser), and numpy on the CSV. Checks topics,
 types, counts, sample contiguity and stamps, provenance, and the kinematics themselves."""
+import re
 import hashlib
 import math
 import os
@@ -204,7 +205,10 @@ def test_a_real_time_model_beyond_its_range_is_an_error_not_a_result(tmp_path):
     p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 10000,
                        "--duration", 0.05, "--out", out, "--quiet")
     assert p.returncode == 2
-    assert "left the range of a valve train" in p.stderr and "In.2 cam-tappet force" in p.stderr and "at t = " in p.stderr
+    # The contact that goes first at nine times the rated speed is the model's business; that
+    # the message names it with its force and the time is this test's.
+    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) force "
+                     r"[0-9.]+ N at t = [0-9.]+ s", p.stderr), p.stderr
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
