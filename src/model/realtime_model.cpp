@@ -396,10 +396,7 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   mv(s.z.residual_lagged, s.fz.data(), s.wz.data(), 1.0, true);
   at_cams(s.torsion, xt.data(), vt.data(), s.phi.data(), s.phi_rate.data());
   mv(s.torsion.residual_lagged, s.torque.data(), s.phi.data(), -1.0, true);
-  if (!options_.shaft_inertia_at_cams) {
-    s.wy_accel.setZero();
-    s.wz_accel.setZero();
-  } else {
+  if (options_.shaft_inertia_at_cams) {  // else they stay zero
     mv(s.y.at_cams, shaft_accel_.data() + s.y.offset, s.wy_accel.data());
     mv(s.z.at_cams, shaft_accel_.data() + s.z.offset, s.wz_accel.data());
   }
@@ -713,7 +710,6 @@ void RealtimeModel::reset(double t0) {
   // Films at their steady value, then the state's accelerations.
   static_state(t0, x0);
   for (auto& el : elements_) el.film = std::max(el.lub.film_dh_m, 1e-9);
-  std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
   evaluate(t0, x_.data(), v_.data(), a_.data(), true);
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_.data());
   steps_ = 0;
