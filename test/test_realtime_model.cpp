@@ -8,6 +8,7 @@
 #include "valvetrain_hil/model/camshaft_fe.h"
 #include "valvetrain_hil/model/engine_structure.h"
 #include "valvetrain_hil/model/lubricant.h"
+#include "valvetrain_hil/model/reference_model.h"
 #include "valvetrain_hil/runtime/simulation.h"
 
 #include <gtest/gtest.h>
@@ -287,4 +288,42 @@ TEST(RealtimeModel, TheTappetLeavesTheCamNearTheReferencesSpeed) {
   const double rt = lift_off_rpm(runtime::ModelKind::Realtime), ref = lift_off_rpm(runtime::ModelKind::Reference);
   std::printf("In.2 lift-off speed: real-time %.0f r/min, reference %.0f r/min (%+.1f %%)\n", rt, ref, 100 * (rt / ref - 1));
   EXPECT_NEAR(rt / ref, 1.0, 0.05);  // measured -4.7 % (-0.6 % before the shaft's acceleration entered the input)
+}
+
+TEST(RealtimeModel, ARestartSettlesAtEveryCamAngleAndMatchesTheReferencesStart) {
+  // A reset or a reloaded model restarts wherever the cam stands. The quasi-static start was
+  // refused at 84.5-88 deg (In.2's lash taking up: the seated base's statics cycled between
+  // contact states, ReducedElement's test), 1 % of all angles. Every quarter degree must start;
+  // through the take-up the start's forces must be the reference model's quasi-static ones.
+  const auto e = engine();
+  const double w = 700 * M_PI / 30;
+  RealtimeModel m(e, {"In.2"}, SpeedProfile::constant(w));
+  Sample s;
+  int refused = 0;
+  for (int k = 0; k < 1440; ++k) {
+    try {
+      m.restart(0.0, DriveState{k * 0.25 * M_PI / 180, w});
+    } catch (const std::runtime_error& ex) {
+      if (++refused <= 3) ADD_FAILURE() << "restart at " << k * 0.25 << " deg: " << ex.what();
+    }
+  }
+  EXPECT_EQ(refused, 0);
+  // The statics at a crawl (10 r/min: the cam's inertial load 1/4900 of 700 r/min's).
+  const double crawl = 10 * M_PI / 30;
+  double worst = 0.0;
+  for (double deg = 83.0; deg <= 90.0; deg += 0.5) {
+    m.restart(0.0, DriveState{deg * M_PI / 180, crawl});
+    m.output(s);
+    ReferenceModel ref(e, {"In.2"}, SpeedProfile::constant(crawl, deg * M_PI / 180));
+    auto y = ref.initial_state(0.0);
+    std::vector<double> ydot(y.size(), 0.0);
+    ref.rhs(0.0, y.data(), ydot.data());
+    Sample r;
+    ref.output(0.0, y.data(), ydot.data(), r);
+    const double f = s.elements[0].normal_force_N, fr = r.elements[0].normal_force_N;
+    worst = std::max(worst, std::abs(f - fr));
+    EXPECT_NEAR(f, fr, 0.005 * std::max(fr, 100.0)) << deg << " deg";
+  }
+  std::printf("restarts at 1440 cam angles: %d refused; through the take-up the start's normal force within %.2f N "
+              "of the reference's\n", refused, worst);
 }

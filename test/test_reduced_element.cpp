@@ -95,3 +95,41 @@ TEST(ReducedElement, WithEveryModeItReproducesTheReferenceElement) {
   EXPECT_LT(rms_diff, 0.01);
   EXPECT_NEAR(peak_red / peak_ref, 1.0, 0.005);
 }
+
+TEST(ReducedElement, StaticEquilibriumHoldsTheValveOnItsSeatThroughTheLashTakeUp) {
+  // The real-time model's quasi-static start solves each element's statics in the base of its
+  // seat's state. With the valve seated and the lash closing, the balance switches contact
+  // states between Newton iterates; full steps cycled there without settling (restarts at
+  // 84.5-88 deg refused, 1 % of the cycle). Here: across the take-up, in the seated base, a
+  // settled balance (modal residual) and the valve's own statics (rocker push plus seat
+  // force equal the spring's preload) until the rocker lifts it; in the open base, the valve
+  // through its seat exactly where the seated base still carries a seat force.
+  const auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  const auto& p = e.valve_trains[2];
+  const ReducedElement seated(p, 4000.0, true, true), open(p, 4000.0, false, true);
+  const double preload = p.spring.preload_N;
+  int checked = 0, disagree = 0;
+  for (double u = 0.0; u <= 0.6e-3; u += 1e-6) {
+    std::vector<double> acc(static_cast<std::size_t>(seated.modes()));
+    const std::vector<double> zero(acc.size(), 0.0);
+    const Eigen::VectorXd eta = seated.equilibrium(u);
+    const auto f = seated.evaluate(eta.data(), zero.data(), u, 0.0, 0.0, acc.data(), ReducedElement::Forces(), 1e-10);
+    const double residual = Eigen::Map<Eigen::VectorXd>(acc.data(), seated.modes()).lpNorm<Eigen::Infinity>();
+    ASSERT_LT(residual, 1e-2) << "seated base at lift " << u * 1e3 << " mm";
+    const bool on_seat = f.contact_N[2] > 0.0;
+    if (on_seat) {
+      ASSERT_NEAR(f.contact_N[1] + f.contact_N[2], preload, 1.0) << "lift " << u * 1e3 << " mm";
+      ++checked;
+    }
+    std::vector<double> acc_open(static_cast<std::size_t>(open.modes()));
+    const std::vector<double> zero_open(acc_open.size(), 0.0);
+    const Eigen::VectorXd eta_open = open.equilibrium(u);
+    const auto fo = open.evaluate(eta_open.data(), zero_open.data(), u, 0.0, 0.0, acc_open.data(),
+                                  ReducedElement::Forces(), 1e-10);
+    if (on_seat != (fo.compression_m[2] > 0.0)) ++disagree;
+  }
+  std::printf("seated through the take-up: %d lifts checked; the bases disagree on the seat at %d of 601\n",
+              checked, disagree);
+  EXPECT_GT(checked, 100);
+  EXPECT_LE(disagree, 2);  // at the crack-open lift only (the two bases' statics differ there by rounding)
+}

@@ -277,24 +277,43 @@ void ReducedElement::measure(const ProbeSet& set, const double* eta, const doubl
 
 Eigen::VectorXd ReducedElement::equilibrium(double u) const {
   // Newton on the modal balance with velocities zero; Jacobian by differences (set-up only).
+  // The balance is smooth only piecewise (each contact opens or closes): full steps can cycle
+  // between two contact states without settling (measured: the seated base just before its
+  // valve lifts, residual 2.4e3 after 50 iterations). Then again from the start, each step
+  // shortened until the residual falls (backtracking), which settles there.
   const int m = modes();
-  Eigen::VectorXd eta = (modal_const_ + modal_input_ * k_ct_ * u).cwiseQuotient(omega2_);
+  const Eigen::VectorXd start = (modal_const_ + modal_input_ * k_ct_ * u).cwiseQuotient(omega2_);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
-  Eigen::VectorXd acc(m), acc_h(m);
-  for (int it = 0; it < 50; ++it) {
-    const Forces f = evaluate(eta.data(), zero.data(), u, 0.0, 0.0, acc.data(), Forces(), 1e-10);
-    Eigen::MatrixXd jac(m, m);
-    for (int c = 0; c < m; ++c) {
-      Eigen::VectorXd e2 = eta;
-      const double h = 1e-9 * std::max(1.0, std::abs(eta[c]));
-      e2[c] += h;
-      evaluate(e2.data(), zero.data(), u, 0.0, 0.0, acc_h.data(), f, 1e-10);
-      jac.col(c) = (acc_h - acc) / h;
+  Eigen::VectorXd acc(m), acc_h(m), trial_acc(m);
+  Eigen::MatrixXd jac(m, m);
+  const auto newton = [&](bool backtrack, Eigen::VectorXd& eta) {
+    for (int it = 0; it < (backtrack ? 200 : 50); ++it) {
+      const Forces f = evaluate(eta.data(), zero.data(), u, 0.0, 0.0, acc.data(), Forces(), 1e-10);
+      for (int c = 0; c < m; ++c) {
+        Eigen::VectorXd e2 = eta;
+        const double h = 1e-9 * std::max(1.0, std::abs(eta[c]));
+        e2[c] += h;
+        evaluate(e2.data(), zero.data(), u, 0.0, 0.0, acc_h.data(), f, 1e-10);
+        jac.col(c) = (acc_h - acc) / h;
+      }
+      Eigen::VectorXd step = jac.partialPivLu().solve(-acc);
+      if (backtrack) {
+        const double r0 = acc.norm();
+        for (int halvings = 0; halvings < 40; ++halvings, step *= 0.5) {
+          const Eigen::VectorXd trial = eta + step;
+          evaluate(trial.data(), zero.data(), u, 0.0, 0.0, trial_acc.data(), Forces(), 1e-10);
+          if (trial_acc.norm() < r0) break;
+        }
+      }
+      eta += step;
+      if (step.lpNorm<Eigen::Infinity>() < 1e-12 * std::max(1.0, eta.lpNorm<Eigen::Infinity>())) return true;
     }
-    const Eigen::VectorXd step = jac.partialPivLu().solve(-acc);
-    eta += step;
-    if (step.lpNorm<Eigen::Infinity>() < 1e-12 * std::max(1.0, eta.lpNorm<Eigen::Infinity>())) break;
-  }
+    return false;
+  };
+  Eigen::VectorXd eta = start;
+  if (newton(false, eta)) return eta;
+  eta = start;
+  newton(true, eta);
   return eta;
 }
 
