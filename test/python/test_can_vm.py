@@ -326,7 +326,18 @@ def test_integration_example_frames_and_faults_where_the_scenario_puts_them(vm):
     assert bad == [round(1.2 + k * 0.001, 3) for k in range(50)]
     frozen = {d[1] & 0x0F for _, t, i, d in ours_ if i == 0x100 and 1.6 - 1e-9 <= t < 1.65 - 1e-9}
     assert len(frozen) == 1
-    assert "scenario ramp_with_faults: 6 fault event(s), 100 frames faulted, 4 withheld" in text(vm, "integration.txt")
+    # Withheld: the four status frames the samples carry in the gap (0.5, 0.6, 0.7, 0.8 s), plus
+    # one for each stall of the emulated CPU longer than 1.5 status periods inside it (the status
+    # then goes by the wall clock, and the gap withholds that one too). The fault log names each.
+    summary = re.search(r"scenario ramp_with_faults: 6 fault event\(s\), 100 frames faulted, (\d+) withheld",
+                        text(vm, "integration.txt"))
+    assert summary, text(vm, "integration.txt")[-2000:]
+    withheld = [(float(m.group(1)), int(m.group(2), 16)) for m in
+                re.finditer(r"^([\d.]+) [\d.]+ \S+: frame 0x([0-9A-F]+) withheld$", text(vm, "integration.faults"), re.M)]
+    assert len(withheld) == int(summary.group(1))
+    assert all(i == 0x1F0 and 0.5 - 1e-9 <= t < 0.9 - 1e-9 for t, i in withheld), withheld
+    for at in (0.5, 0.6, 0.7, 0.8):
+        assert any(abs(t - at) < 1e-6 for t, _ in withheld), (at, withheld)
 
 
 def test_integration_example_the_controller_reacts_where_it_should(vm, record_property):
