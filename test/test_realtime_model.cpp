@@ -327,3 +327,29 @@ TEST(RealtimeModel, ARestartSettlesAtEveryCamAngleAndMatchesTheReferencesStart) 
   std::printf("restarts at 1440 cam angles: %d refused; through the take-up the start's normal force within %.2f N "
               "of the reference's\n", refused, worst);
 }
+
+TEST(RealtimeModel, AtAnEightKilohertzCutOffTheStartSettlesOnTheReferencesStatics) {
+  // With eight elements at 8 kHz the shaft/element alternation settled into a two-cycle (the
+  // shaft moving 7e-8 back and forth) and the start was refused; half corrections settle it.
+  // Its forces: the reference model's quasi-static ones, at a crawl (10 r/min, no inertia).
+  const auto e = engine();
+  const double crawl = 10 * M_PI / 30;
+  RealtimeModelOptions o;
+  o.cutoff_hz = 8000.0;
+  RealtimeModel m(e, e.active_elements, SpeedProfile::constant(crawl), o);
+  ASSERT_NO_THROW(m.reset(0.0));
+  Sample s, r;
+  m.output(s);
+  ReferenceModel ref(e, e.active_elements, SpeedProfile::constant(crawl, 0.0));
+  auto y = ref.initial_state(0.0);
+  std::vector<double> ydot(y.size(), 0.0);
+  ref.rhs(0.0, y.data(), ydot.data());
+  ref.output(0.0, y.data(), ydot.data(), r);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < s.elements.size(); ++i) {
+    const double f = s.elements[i].normal_force_N, fr = r.elements[i].normal_force_N;
+    worst = std::max(worst, std::abs(f - fr));
+    EXPECT_NEAR(f, fr, 0.005 * std::max(fr, 100.0)) << m.layout().element_names[i];
+  }
+  std::printf("8 kHz, eight elements: the start's normal forces within %.2f N of the reference's\n", worst);
+}

@@ -672,7 +672,7 @@ double RealtimeModel::static_state(double t, std::vector<double>& x) {
     for (ShaftPart* p : {&s.y, &s.z, &s.torsion})
       for (int i = 0; i < p->modes; ++i) {
         const double dx = acc[static_cast<std::size_t>(p->offset + i)] / p->omega2[i];
-        x[static_cast<std::size_t>(p->offset + i)] += dx;
+        x[static_cast<std::size_t>(p->offset + i)] += static_relaxation_ * dx;
         change = std::max(change, std::abs(dx));
       }
     if (change < 1e-15) break;
@@ -683,22 +683,32 @@ double RealtimeModel::static_state(double t, std::vector<double>& x) {
 void RealtimeModel::reset(double t0) {
   quasi_static_ = true;
   std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
-  for (auto& el : elements_) el.forces = ReducedElement::Forces();
-  shaft_->fy.setZero();
-  shaft_->fz.setZero();
-  shaft_->torque.setZero();
-  std::vector<double> x0(static_cast<std::size_t>(n_), 0.0);
-  // Measured: 2 to 6 kHz settle to 1e-15 within 40-150 iterations; at 8 kHz with several
-  // elements the shaft/element alternation does not settle, and a start from it blows up in
-  // the first step. Refuse it, naming why, rather than start from a wrong state.
-  if (const double change = static_state(t0, x0); !(change < 1e-9)) {
-    char msg[320];
-    std::snprintf(msg, sizeof msg,
-                  "the real-time model's quasi-static start does not converge at a %.0f Hz cut-off with %zu "
-                  "element(s) (the shaft/element alternation still moves %.3g after 100 iterations); measured "
-                  "to start at 2-6 kHz on the default engine (README, \"Two models\")",
-                  options_.cutoff_hz, elements_.size(), change);
-    throw std::runtime_error(msg);
+  std::vector<double> x0;
+  const auto solve_from_rest = [&] {
+    for (auto& el : elements_) el.forces = ReducedElement::Forces();
+    shaft_->fy.setZero();
+    shaft_->fz.setZero();
+    shaft_->torque.setZero();
+    x0.assign(static_cast<std::size_t>(n_), 0.0);
+    return static_state(t0, x0);
+  };
+  // Measured: 2 to 6 kHz settle to 1e-15 within 40-150 iterations of full corrections; at
+  // 8 kHz with eight elements they settle into a two-cycle (the shaft moving 7e-8 back and
+  // forth), which half corrections damp (settled within 60). Where neither settles, a start
+  // from it would blow up in the first step: refused, naming why.
+  static_relaxation_ = 1.0;
+  if (double change = solve_from_rest(); !(change < 1e-9)) {
+    static_relaxation_ = 0.5;
+    change = solve_from_rest();
+    if (!(change < 1e-9)) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "the real-time model's quasi-static start does not converge at a %.0f Hz cut-off with %zu "
+                    "element(s) (the shaft/element alternation, full and half corrections, still moves %.3g after "
+                    "100 iterations); measured to start at 2-8 kHz on the default engine (README, \"Two models\")",
+                    options_.cutoff_hz, elements_.size(), change);
+      throw std::runtime_error(msg);
+    }
   }
   std::vector<double> x1 = x0;
   const double dt = 1e-7;

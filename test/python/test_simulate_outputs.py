@@ -212,11 +212,13 @@ def test_a_real_time_model_beyond_its_range_is_an_error_not_a_result(tmp_path):
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
-def test_a_real_time_start_that_does_not_converge_is_refused(tmp_path):
-    """At an 8 kHz cut-off with the eight elements the quasi-static start does not settle
-    (README): refused with exit 2 and why, nothing written."""
+def test_a_real_time_start_at_an_8_khz_cut_off_settles_and_runs(tmp_path):
+    """At an 8 kHz cut-off with the eight elements the quasi-static start's full corrections
+    settle into a two-cycle; it was refused (exit 2) until half corrections were taken there
+    (README, "Two models"; its statics against the reference's: test_realtime_model)."""
     out = tmp_path / "run.csv"
     p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.01,
                        "--cutoff-hz", 8000, "--out", out, "--quiet")
-    assert p.returncode == 2 and "quasi-static start does not converge" in p.stderr and "8 element(s)" in p.stderr
-    assert not list(tmp_path.iterdir())
+    assert p.returncode == 0, p.stderr
+    data = [l for l in out.read_text().splitlines() if not l.startswith("#")]
+    assert len(data) == 1 + 201 and "In.1.normal_force_N" in data[0]

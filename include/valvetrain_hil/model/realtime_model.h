@@ -150,7 +150,12 @@ class RealtimeModel {
   /// After a step: valves that reached their seat go to the seated base, valves the seat no
   /// longer holds back to the open one (the state projected across).
   void seat_contacts();
+  /// The quasi-static state at t into x (the shaft/element alternation); returns the last
+  /// iteration's largest shaft change (converged: below 1e-9).
   double static_state(double t, std::vector<double>& x);
+  /// Fraction of each shaft correction the alternation takes: 1, or 0.5 where full
+  /// corrections settle into a two-cycle (measured at an 8 kHz cut-off with eight elements).
+  double static_relaxation_ = 1.0;
 
   SpeedProfile speed_;
   Options options_;
