@@ -157,6 +157,42 @@ TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {
   EXPECT_LT(std::abs(phi), 0.05);
 }
 
+TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSample) {
+  // With one 50 us step per 20 kHz sample (5 steps per period) a whole step spans the opening
+  // impact's rise: In.2's peak cam force 12 % off at 700 r/min. Halving the steps for 1.5 ms
+  // after each opening (RealtimeModelOptions::opening_window_s) brings it back within the
+  // issue's 3 % at fewer steps than half steps throughout.
+  const auto e = engine();
+  const double omega = 700 * M_PI / 30, rate = 20000, period = 2 * M_PI / omega;
+  const auto ref = last_revolution(runtime::ModelKind::Reference, e, {"In.2"}, 700, 2);
+  auto run = [&](double window, long& steps) {
+    RealtimeModelOptions o;
+    o.steps_per_period = 5.0;
+    o.opening_window_s = window;
+    RealtimeModel m(e, {"In.2"}, SpeedProfile::constant(omega, 0.0), o);
+    const int n = static_cast<int>(std::lround(2 * period * rate)), keep_from = static_cast<int>(std::lround(period * rate));
+    std::vector<Sample> out;
+    Sample s;
+    for (int k = 1; k <= n; ++k) {
+      EXPECT_TRUE(m.advance_to(k / rate)) << m.failure_reason();
+      m.output(s);
+      if (k > keep_from) out.push_back(s);
+    }
+    steps = m.steps_taken();
+    return peak(out, 0, &ElementSample::normal_force_N) / peak(ref, 0, &ElementSample::normal_force_N) - 1;
+  };
+  long whole_steps = 0, windowed_steps = 0;
+  const double whole = run(0.0, whole_steps), windowed = run(1.5e-3, windowed_steps);
+  const long samples = std::lround(2 * period * rate);
+  std::printf("In.2 700 r/min at one step per sample: peak normal force %+.1f %% with whole steps, %+.1f %% with half "
+              "steps after openings (%.3f steps per sample)\n", 100 * whole, 100 * windowed,
+              static_cast<double>(windowed_steps) / static_cast<double>(samples));
+  EXPECT_EQ(whole_steps, samples);
+  EXPECT_GT(std::abs(whole), 0.08);  // what the window is for (measured +12 %)
+  EXPECT_LT(std::abs(windowed), 0.03);
+  EXPECT_LT(windowed_steps, 3 * samples / 2);
+}
+
 TEST(RealtimeModel, AStepAllocatesNothing) {
   if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   RealtimeModel m(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30));
@@ -180,6 +216,23 @@ TEST(RealtimeModel, AStepAllocatesNothing) {
   g_counting = false;
   EXPECT_TRUE(ok) << m.failure_reason();
   EXPECT_EQ(g_allocations, 0) << "allocations in 2000 steps and 1000 outputs";
+  // With half steps after each opening: the step's start kept and taken again (advance_to).
+  RealtimeModelOptions o;
+  o.steps_per_period = 5.0;
+  o.opening_window_s = 1.5e-3;
+  RealtimeModel w(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30), o);
+  w.advance_to(5e-5);
+  w.output(s);
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 2; k <= 1000; ++k) {
+    ok = ok && w.advance_to(k * 5e-5);
+    w.output(s);
+  }
+  g_counting = false;
+  EXPECT_TRUE(ok) << w.failure_reason();
+  EXPECT_GT(w.steps_taken(), 1000);  // some were taken again in halves
+  EXPECT_EQ(g_allocations, 0) << "allocations in 1000 samples with half steps after openings";
 }
 
 TEST(RealtimeModel, NonFiniteStateIsReportedWithElementAndTime) {

@@ -119,7 +119,27 @@ struct RealtimeModel::Shaft {
   Eigen::VectorXd cy, cz, cphi;  // bending: the cams' deflections, then their slopes
 };
 
-struct RealtimeModel::Element {
+/// What a step changes in an element besides its coordinates: the base in use, the last
+/// evaluation's contact state, the film (a step taken again in halves starts from a copy).
+struct RealtimeModel::ElementMotion {
+  const ReducedElement* model = nullptr;
+  int base = 0;
+  // The valve's velocity change at the base switches since the last output: the seat's
+  // impact, which the projection makes instantaneous (output() reports it as an acceleration).
+  double seat_impulse_m_s = 0.0;
+  double film = 1e-6;
+  std::size_t profile_hint = 0;  // the cam profile's last interval
+  // Last evaluation, for the film update and the outputs.
+  ReducedElement::Forces forces;
+  CamTappetResult<double> lub{};
+  CamLift lift;
+  double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
+  // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
+  bool engaged = true;
+  double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
+};
+
+struct RealtimeModel::Element : ElementMotion {
   std::string name;
   int offset = 0, cam = 0;  // state offset, index among the shaft's cams
   double cos_a = 1.0, sin_a = 0.0;
@@ -130,26 +150,12 @@ struct RealtimeModel::Element {
   // in use, switched when the seat closes or opens, the state projected across.
   std::unique_ptr<ReducedElement> bases[2];
   ReducedElement::Projection to_other[2];  // from base b to base 1 - b
-  const ReducedElement* model = nullptr;
-  int base = 0;
   int slots = 0;  // state coordinates reserved: the larger base's modes (the other's rest at zero)
-  // The valve's velocity change at the base switches since the last output: the seat's
-  // impact, which the projection makes instantaneous (output() reports it as an acceleration).
-  double seat_impulse_m_s = 0.0;
   // The outputs that are linear in the state, built once per base, in this order.
   enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
   ReducedElement::ProbeSet probes[2];
   double spring_preload_N = 0.0;
-  double film = 1e-6;
-  std::size_t profile_hint = 0;  // the cam profile's last interval
-  // Last evaluation, for the film update and the outputs.
-  ReducedElement::Forces forces;
-  CamTappetResult<double> lub{};
-  CamLift lift;
-  double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
-  // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
-  bool engaged = true, engage_request = true;
-  double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
+  bool engage_request = true;
   double film_decay = 0.0, film_decay_step = -1.0;  // exp(-h / tau_track) for the step h
 };
 
@@ -226,8 +232,6 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   // blew up within two steps (measured). The outputs keep it (cphi, node deviations).
   s.torsion.residual_lagged = s.torsion.residual;
   s.torsion.residual_lagged.diagonal().setZero();
-  if (std::getenv("VT_NO_LAG")) { s.y.residual_lagged.setZero(); s.z.residual_lagged.setZero(); }
-  if (std::getenv("VT_NO_LAG_T")) s.torsion.residual_lagged.setZero();
   s.y.build_outputs(1.0);
   s.z.build_outputs(1.0);
   s.torsion.build_outputs(-1.0);
@@ -294,7 +298,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
   own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
   own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
-  for (auto* f : {&flow_xx_, &flow_xv_, &flow_vx_, &flow_vv_, &half_kick_}) f->assign(static_cast<std::size_t>(n_), 0.0);
+  for (Flows& f : flows_)
+    for (auto* c : {&f.xx, &f.xv, &f.vx, &f.vv, &f.half_kick}) c->assign(static_cast<std::size_t>(n_), 0.0);
   double c_coupling = 0.0;  // the damping left explicit: between modes
   for (auto& el : elements_) {
     load_base(el);
@@ -352,7 +357,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
                 options_.cutoff_hz, n_, high, to_string(options_.scheme), step_ * 1e6);
   layout_.model_description = desc;
   layout_.node_positions_m = fe.node_positions_m();
+  step_start_ = std::make_unique<StepStart>();
+  step_start_->elements.resize(elements_.size());
   reset(0.0);
+  save_step_start();  // sized once: a step allocates nothing
 }
 
 RealtimeModel::~RealtimeModel() = default;
@@ -470,18 +478,30 @@ void RealtimeModel::load_base(Element& el) {
     const auto j = static_cast<std::size_t>(el.offset + i);
     own_stiffness_[j] = i < m.modes() ? k[i] : 0.0;
     own_damping_[j] = i < m.modes() ? c[i] : 0.0;
-    if (flow_step_ > 0.0) update_flow(j);
+    for (Flows& f : flows_)
+      if (f.h > 0.0) update_flow(f, j);
   }
 }
 
-void RealtimeModel::update_flow(std::size_t i) {
-  const double h = flow_step_;
+void RealtimeModel::update_flow(Flows& flows, std::size_t i) {
+  const double h = flows.h;
   const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
-  flow_xx_[i] = f.xx;
-  flow_xv_[i] = f.xv;
-  flow_vx_[i] = f.vx;
-  flow_vv_[i] = f.vv;
-  half_kick_[i] = 0.5 * h * f.kick;
+  flows.xx[i] = f.xx;
+  flows.xv[i] = f.xv;
+  flows.vx[i] = f.vx;
+  flows.vv[i] = f.vv;
+  flows.half_kick[i] = 0.5 * h * f.kick;
+}
+
+const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
+  // advance_to's equal steps differ in rounding only.
+  for (int k : {last_flows_, 1 - last_flows_})
+    if (std::abs(h - flows_[k].h) <= 1e-9 * h) return flows_[last_flows_ = k];
+  last_flows_ = 1 - last_flows_;  // the other one, least recently used
+  Flows& f = flows_[last_flows_];
+  f.h = h;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) update_flow(f, i);
+  return f;
 }
 
 void RealtimeModel::set_base(Element& el, int base, bool project) {
@@ -561,17 +581,14 @@ void RealtimeModel::store_shaft_accelerations(const double* v) {
 bool RealtimeModel::step(double h) {
   // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
   // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
-  if (std::abs(h - flow_step_) > 1e-9 * h) {  // advance_to's equal steps differ in rounding only
-    flow_step_ = h;
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) update_flow(i);
-  }
+  const Flows& f = flows_for(h);
   // The velocity-dependent coupling is taken at the predicted velocity v_pred_.
-  kernels::kick_and_flow(n_, flow_xx_.data(), flow_xv_.data(), flow_vx_.data(), flow_vv_.data(), half_kick_.data(),
+  kernels::kick_and_flow(n_, f.xx.data(), f.xv.data(), f.vx.data(), f.vv.data(), f.half_kick.data(),
                          a_.data(), x_.data(), v_.data(), v_pred_.data());
   t_ += h;
   evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_pred_.data());
-  const double check = kernels::closing_kick(n_, half_kick_.data(), a_.data(), v_.data());
+  const double check = kernels::closing_kick(n_, f.half_kick.data(), a_.data(), v_.data());
   update_films(h);
   seat_contacts();
   ++steps_;
@@ -637,10 +654,63 @@ bool RealtimeModel::advance_to(double t) {
   if (span <= 0.0) return true;
   const long n = std::max(1L, static_cast<long>(std::ceil(span / step_ - 1e-9)));
   const double h = span / static_cast<double>(n);
-  for (long i = 0; i < n; ++i)
+  const bool watch = options_.opening_window_s > 0.0;
+  for (long i = 0; i < n; ++i) {
+    if (watch && t_ < fine_until_t_) {  // within a window after an opening: half steps
+      if (!step(0.5 * h) || !step(0.5 * h)) return false;
+      continue;
+    }
+    if (watch) save_step_start();
     if (!step(h)) return false;
+    if (watch && valve_opened_since_step_start()) {  // taken again in halves, the window opens
+      restore_step_start();
+      fine_until_t_ = t_ + options_.opening_window_s;
+      if (!step(0.5 * h) || !step(0.5 * h)) return false;
+    }
+  }
   t_ = t;  // no drift of the sample grid
   return true;
+}
+
+void RealtimeModel::save_step_start() {
+  StepStart& s = *step_start_;
+  s.x = x_;
+  s.v = v_;
+  s.a = a_;
+  s.shaft_accel = shaft_accel_;
+  s.fy = shaft_->fy;
+  s.fz = shaft_->fz;
+  s.torque = shaft_->torque;
+  for (std::size_t i = 0; i < elements_.size(); ++i) s.elements[i] = elements_[i];
+  s.t = t_;
+}
+
+bool RealtimeModel::valve_opened_since_step_start() const {
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    const ElementMotion& before = step_start_->elements[i];
+    const Element& now = elements_[i];
+    if (before.base == 1 && now.base == 0) return true;  // the valve left its seat
+    if (!(before.forces.contact_N[1] > 0.0) && now.forces.contact_N[1] > 0.0) return true;  // the rocker met the valve
+  }
+  return false;
+}
+
+void RealtimeModel::restore_step_start() {
+  const StepStart& s = *step_start_;
+  x_ = s.x;
+  v_ = s.v;
+  a_ = s.a;
+  shaft_accel_ = s.shaft_accel;
+  shaft_->fy = s.fy;
+  shaft_->fz = s.fz;
+  shaft_->torque = s.torque;
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    Element& el = elements_[i];
+    const bool rebase = el.base != s.elements[i].base;
+    static_cast<ElementMotion&>(el) = s.elements[i];
+    if (rebase) load_base(el);
+  }
+  t_ = s.t;
 }
 
 double RealtimeModel::static_state(double t, std::vector<double>& x) {

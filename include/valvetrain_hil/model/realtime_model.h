@@ -58,7 +58,9 @@ const char* to_string(RealtimeScheme s);
 
 struct RealtimeModelOptions {
   double cutoff_hz = 4000.0;       ///< modes below it are kept, everywhere
-  double steps_per_period = 10.0;  ///< of the highest retained frequency
+  /// Steps per period of the highest retained frequency (w h = 0.63 against Verlet's limit
+  /// of 2; two steps per 20 kHz sample at the 4 kHz cut-off).
+  double steps_per_period = 10.0;
   /// Fixed step [s]; 0: from steps_per_period.
   double step_s = 0.0;
   RealtimeScheme scheme = RealtimeScheme::Verlet;
@@ -66,6 +68,18 @@ struct RealtimeModelOptions {
   /// step's; with the valve off its seat): the element's dropped modes' inertia then rides on
   /// the shaft too. Off only to measure what it does.
   bool shaft_inertia_at_cams = true;
+  /// With > 0: after a valve opens (its rocker takes up the lash, or it leaves its seat) the
+  /// steps are halved for this long [s], the step in which it opened taken again in halves
+  /// (at most three evaluations per step). For steps near one per sample: the opening impact's
+  /// force rises within one such step and the top retained modes ring for a millisecond or two
+  /// after it. Measured with 5 steps per period (one 50 us step per 20 kHz sample) on In.2
+  /// against the reference: peak cam force 12 % off at 700 r/min with whole steps throughout,
+  /// 4.7 % at 900 r/min with only the opening step halved, 0.5-2.2 % at 700-1100 r/min with a
+  /// 1.5 ms window, which also keeps the lift-off speed (-4.7 %), at 1.46 steps per sample
+  /// instead of 2; but the valve acceleration away from the seat's events, 12.9 % NRMSE against
+  /// 9.8 % at the default step (the spring's surge modes' phase at 50 us), so not the default
+  /// (README, "Two models").
+  double opening_window_s = 0.0;
 };
 
 class RealtimeModel {
@@ -133,6 +147,7 @@ class RealtimeModel {
   std::vector<double> linearised_frequencies_hz();
 
  private:
+  struct ElementMotion;
   struct Element;
   struct Shaft;
   /// Accelerations of the modal coordinates; with coupling_only, without each coordinate's own
@@ -141,7 +156,6 @@ class RealtimeModel {
   void update_films(double h);
   /// Each coordinate's own stiffness and damping (and its flow) from the element's base.
   void load_base(Element& el);
-  void update_flow(std::size_t coordinate);  ///< its flow over flow_step_
   /// The element in `base` from now on; `project`: its state carried across
   /// (ReducedElement::project), else zeroed.
   void set_base(Element& el, int base, bool project);
@@ -170,10 +184,17 @@ class RealtimeModel {
   std::vector<double> shaft_accel_;
   void store_shaft_accelerations(const double* v);
   std::vector<double> own_stiffness_, own_damping_;  // w_i^2, c_ii per coordinate
-  // Each coordinate's flow over flow_step_ (ModalFlow, by component for the step's loops) and
-  // its half kick h/2 psi.
-  std::vector<double> flow_xx_, flow_xv_, flow_vx_, flow_vv_, half_kick_;
-  double flow_step_ = 0.0;
+  // Each coordinate's flow over a step h (ModalFlow, by component for the step's loops) and
+  // its half kick h/2 psi, for the two step lengths in use (the step, and its half where a
+  // contact event is taken again: advance_to), so neither is recomputed at each switch.
+  struct Flows {
+    double h = 0.0;
+    std::vector<double> xx, xv, vx, vv, half_kick;
+  };
+  Flows flows_[2];
+  int last_flows_ = 0;
+  const Flows& flows_for(double h);
+  void update_flow(Flows& f, std::size_t coordinate);  ///< its flow over f.h
   bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet
   LubricantParameters lubricant_;
   double oil_temperature_K_ = 0.0;
@@ -187,6 +208,20 @@ class RealtimeModel {
   bool quasi_static_ = false;  // while the initial state is solved: no friction memory
   bool linearising_ = false;   // while linearised_frequencies_hz() runs
   double last_output_t_ = NAN;  // model time of the last output()
+  // The state at the start of the last step, to take it again in halves (advance_to).
+  struct StepStart {
+    std::vector<double> x, v, a, shaft_accel;
+    Eigen::VectorXd fy, fz, torque;
+    std::vector<ElementMotion> elements;
+    double t = 0.0;
+  };
+  std::unique_ptr<StepStart> step_start_;
+  double fine_until_t_ = -1.0;  // half steps until then (advance_to)
+  void save_step_start();
+  /// Some element's rocker met its valve (the lash taken up) or its valve left the seat since
+  /// save_step_start().
+  bool valve_opened_since_step_start() const;
+  void restore_step_start();
 };
 
 }  // namespace valvetrain_hil::model
