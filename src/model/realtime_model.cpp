@@ -796,6 +796,7 @@ void RealtimeModel::reset(double t0) {
   evaluations_ = 0;
   failure_.clear();
   last_output_t_ = NAN;
+  fine_until_t_ = -INFINITY;  // a window after an opening ends with the run it opened in
   for (auto& el : elements_) el.seat_impulse_m_s = 0.0;
 }
 

@@ -216,7 +216,7 @@ class RealtimeModel {
     double t = 0.0;
   };
   std::unique_ptr<StepStart> step_start_;
-  double fine_until_t_ = -1.0;  // half steps until then (advance_to)
+  double fine_until_t_ = -INFINITY;  // half steps until then (advance_to)
   void save_step_start();
   /// Some element's rocker met its valve (the lash taken up) or its valve left the seat since
   /// save_step_start().
