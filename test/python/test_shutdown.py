@@ -44,9 +44,12 @@ def check_simulate_outputs(d, rc, stderr):
     rows = [l for l in lines if not l.startswith("#")]
     width = len(rows[0].split(","))
     assert all(len(r.split(",")) == width for r in rows[1:]), "a CSV row was cut"
-    # The CSV and the bag end at the same model time (the state topics at 1 kHz).
-    t_csv = float(rows[-1].split(",")[0])
-    assert counts["/valvetrain/cam_state"] == pytest.approx(t_csv * 1000, abs=2)
+    # The CSV and the bag end at the same model time (the state topics at 1 kHz). A signal
+    # after the handlers are in place but before the first sample leaves the header alone
+    # (seen when the model's start took longer than the signal's delay).
+    data = rows[1:]
+    t_csv = float(data[-1].split(",")[0]) if data else 0.0
+    assert counts.get("/valvetrain/cam_state", 0) == pytest.approx(t_csv * 1000, abs=2)
     return "complete" if rc == 0 else "cut"
 
 
