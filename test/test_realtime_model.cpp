@@ -43,6 +43,17 @@ EngineParameters engine() {
   return config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
 }
 
+/// The reference model's quasi-static start (its initial state's outputs) at cam angle `angle`.
+Sample reference_start(const EngineParameters& e, const std::vector<std::string>& active, double omega, double angle) {
+  ReferenceModel ref(e, active, SpeedProfile::constant(omega, angle));
+  auto y = ref.initial_state(0.0);
+  std::vector<double> ydot(y.size(), 0.0);
+  ref.rhs(0.0, y.data(), ydot.data());
+  Sample r;
+  ref.output(0.0, y.data(), ydot.data(), r);
+  return r;
+}
+
 /// Samples at 20 kHz over `revolutions` cam revolutions; only the last one is kept.
 std::vector<Sample> last_revolution(runtime::ModelKind kind, const EngineParameters& e,
                                     const std::vector<std::string>& active, double rpm, int revolutions) {
@@ -367,12 +378,7 @@ TEST(RealtimeModel, ARestartSettlesAtEveryCamAngleAndMatchesTheReferencesStart) 
   for (double deg = 83.0; deg <= 90.0; deg += 0.5) {
     m.restart(0.0, DriveState{deg * M_PI / 180, crawl});
     m.output(s);
-    ReferenceModel ref(e, {"In.2"}, SpeedProfile::constant(crawl, deg * M_PI / 180));
-    auto y = ref.initial_state(0.0);
-    std::vector<double> ydot(y.size(), 0.0);
-    ref.rhs(0.0, y.data(), ydot.data());
-    Sample r;
-    ref.output(0.0, y.data(), ydot.data(), r);
+    const Sample r = reference_start(e, {"In.2"}, crawl, deg * M_PI / 180);
     const double f = s.elements[0].normal_force_N, fr = r.elements[0].normal_force_N;
     worst = std::max(worst, std::abs(f - fr));
     EXPECT_NEAR(f, fr, 0.005 * std::max(fr, 100.0)) << deg << " deg";
@@ -393,11 +399,7 @@ TEST(RealtimeModel, AtAnEightKilohertzCutOffTheStartSettlesOnTheReferencesStatic
   ASSERT_NO_THROW(m.reset(0.0));
   Sample s, r;
   m.output(s);
-  ReferenceModel ref(e, e.active_elements, SpeedProfile::constant(crawl, 0.0));
-  auto y = ref.initial_state(0.0);
-  std::vector<double> ydot(y.size(), 0.0);
-  ref.rhs(0.0, y.data(), ydot.data());
-  ref.output(0.0, y.data(), ydot.data(), r);
+  r = reference_start(e, e.active_elements, crawl, 0.0);
   double worst = 0.0;
   for (std::size_t i = 0; i < s.elements.size(); ++i) {
     const double f = s.elements[i].normal_force_N, fr = r.elements[i].normal_force_N;
