@@ -134,8 +134,14 @@ TEST(FaultHandling, ANanInTheRightHandSideIsReportedWithTimeAndElementAndClearsB
   const std::string error = st.last_error;
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   EXPECT_NE(error.find("In.2"), std::string::npos) << error;
-  EXPECT_NE(error.find("t = 0.05"), std::string::npos) << error;
-  EXPECT_NEAR(st.model_time_s, 0.05, 1e-3);  // held where it failed, not skipped
+  // The NaN viscosity enters where the cam contact carries load: at 0.05 s, or a little later
+  // if the tappet is off its cam just then (1.15 ms later at the default step, measured).
+  const auto at = error.find("t = ");
+  ASSERT_NE(at, std::string::npos) << error;
+  const double failed_at = std::stod(error.substr(at + 4));
+  EXPECT_GE(failed_at, 0.05) << error;
+  EXPECT_LT(failed_at, 0.06) << error;
+  EXPECT_NEAR(st.model_time_s, failed_at, 1e-3);  // held where it failed, not skipped
   // The loop and the bus are alive: ticks go on, the status frame says degraded (solver error).
   const auto ticks = st.ticks;
   seen = rig.pump(0.3);

@@ -70,3 +70,46 @@ TEST(ModalFlow, KicksOfAConstantForceSettleAtTheExactStaticDisplacement) {
       EXPECT_NEAR(x, force / (w * w), 1e-9 * force / (w * w)) << "zeta " << zeta << " h " << h;
     }
 }
+
+TEST(ModalFlow, VerletWithTheMatchedMassRingsAtTheModesOwnFrequency) {
+  // An independent loop of velocity Verlet (kick, drift, kick) on x'' = (F - w^2 x) / mu: the
+  // free ringing's period, timed from its upward zero crossings over 2000 periods, against
+  // 2 pi / w; plain Verlet (mu = 1) against its known (2 / h) asin(w h / 2). Then a constant
+  // force settles at the static F / w^2 (with some damping to let it settle).
+  const double w = 2 * M_PI * 3900.0;
+  for (const double h : {2.5e-5, 5e-5, 7e-5}) {
+    auto measured_frequency = [&](double mu) {
+      double x = 1.0, v = 0.0, t = 0.0, first = -1.0, last = -1.0;
+      int crossings = 0;
+      const int n = static_cast<int>(2000 * 2 * M_PI / w / h);
+      for (int k = 0; k < n; ++k) {
+        const double x0 = x;
+        v += 0.5 * h * (-w * w * x) / mu;
+        x += h * v;
+        v += 0.5 * h * (-w * w * x) / mu;
+        t += h;
+        if (x0 < 0.0 && x >= 0.0) {  // upward crossing, placed by linear interpolation
+          const double tc = t - h * x / (x - x0);
+          if (first < 0.0) first = tc;
+          last = tc;
+          ++crossings;
+        }
+      }
+      return 2 * M_PI * (crossings - 1) / (last - first);
+    };
+    EXPECT_NEAR(measured_frequency(ModalFlow::matched_verlet_mass(w, h)) / w, 1.0, 2e-4) << "h " << h;
+    EXPECT_NEAR(measured_frequency(1.0), 2.0 / h * std::asin(0.5 * w * h), 2e-4 * w) << "h " << h;
+    EXPECT_GT(measured_frequency(1.0) / w - 1.0, 0.015) << "h " << h;  // what the mass is for
+
+    const double mu = ModalFlow::matched_verlet_mass(w, h), c = 0.2 * w, force = 3.0;
+    const ModalFlow damping = ModalFlow::of(0.0, c / mu, h);
+    double x = 0.0, v = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      v += 0.5 * h * (force - w * w * x) / mu;
+      damping.apply(x, v);
+      v += 0.5 * h * (force - w * w * x) / mu;
+    }
+    EXPECT_NEAR(x * w * w / force, 1.0, 1e-9) << "h " << h;
+  }
+  EXPECT_NEAR(ModalFlow::matched_verlet_mass(w, 1e-9), 1.0, 1e-10);  // the series where sin loses digits
+}

@@ -109,7 +109,9 @@ TEST(RealtimeModel, StepFollowsTheHighestRetainedFrequencyAndTheDamping) {
   const auto& r = m.retained();
   EXPECT_LT(r.highest_hz, 4000.0);
   EXPECT_GT(r.highest_hz, 3500.0);
-  EXPECT_LE(m.step_s(), 1.0 / (10.0 * r.highest_hz) * (1 + 1e-12));
+  const double per_period = RealtimeModelOptions().steps_per_period;
+  EXPECT_LE(m.step_s(), 1.0 / (per_period * r.highest_hz) * (1 + 1e-12));
+  EXPECT_LT(2 * M_PI * r.highest_hz * m.step_s(), M_PI / 2);  // the matched scheme's limit is pi
   EXPECT_LE(m.step_s() * r.coupling_damping_1_s, 0.5 * (1 + 1e-12));
   EXPECT_EQ(r.element_hz.size(), 12u);  // the valve train's 12 modes below 4 kHz
 }
@@ -169,16 +171,15 @@ TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {
 }
 
 TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSample) {
-  // With one 50 us step per 20 kHz sample (5 steps per period) a whole step spans the opening
-  // impact's rise: In.2's peak cam force 12 % off at 700 r/min. Halving the steps for 1.5 ms
-  // after each opening (RealtimeModelOptions::opening_window_s) brings it back within the
-  // issue's 3 % at fewer steps than half steps throughout.
+  // At the default one 50 us step per 20 kHz sample a whole step spans the opening impact's
+  // rise: In.2's peak cam force 7.7 % off at 700 r/min (12 % with plain Verlet). Halving the
+  // steps for the default 0.3 ms after each opening (RealtimeModelOptions::opening_window_s)
+  // brings it back within the 3 % at a few per cent more steps.
   const auto e = engine();
   const double omega = 700 * M_PI / 30, rate = 20000, period = 2 * M_PI / omega;
   const auto ref = last_revolution(runtime::ModelKind::Reference, e, {"In.2"}, 700, 2);
   auto run = [&](double window, long& steps) {
     RealtimeModelOptions o;
-    o.steps_per_period = 5.0;
     o.opening_window_s = window;
     RealtimeModel m(e, {"In.2"}, SpeedProfile::constant(omega, 0.0), o);
     const int n = static_cast<int>(std::lround(2 * period * rate)), keep_from = static_cast<int>(std::lround(period * rate));
@@ -193,15 +194,15 @@ TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSam
     return peak(out, 0, &ElementSample::normal_force_N) / peak(ref, 0, &ElementSample::normal_force_N) - 1;
   };
   long whole_steps = 0, windowed_steps = 0;
-  const double whole = run(0.0, whole_steps), windowed = run(1.5e-3, windowed_steps);
+  const double whole = run(0.0, whole_steps), windowed = run(RealtimeModelOptions().opening_window_s, windowed_steps);
   const long samples = std::lround(2 * period * rate);
   std::printf("In.2 700 r/min at one step per sample: peak normal force %+.1f %% with whole steps, %+.1f %% with half "
               "steps after openings (%.3f steps per sample)\n", 100 * whole, 100 * windowed,
               static_cast<double>(windowed_steps) / static_cast<double>(samples));
   EXPECT_EQ(whole_steps, samples);
-  EXPECT_GT(std::abs(whole), 0.08);  // what the window is for (measured +12 %)
+  EXPECT_GT(std::abs(whole), 0.05);  // what the window is for (measured +7.7 %)
   EXPECT_LT(std::abs(windowed), 0.03);
-  EXPECT_LT(windowed_steps, 3 * samples / 2);
+  EXPECT_LT(windowed_steps, 11 * samples / 10);  // measured 1.04 steps per sample (In.2 alone)
 }
 
 TEST(RealtimeModel, AStepAllocatesNothing) {
@@ -227,11 +228,9 @@ TEST(RealtimeModel, AStepAllocatesNothing) {
   g_counting = false;
   EXPECT_TRUE(ok) << m.failure_reason();
   EXPECT_EQ(g_allocations, 0) << "allocations in 2000 steps and 1000 outputs";
-  // With half steps after each opening: the step's start kept and taken again (advance_to).
-  RealtimeModelOptions o;
-  o.steps_per_period = 5.0;
-  o.opening_window_s = 1.5e-3;
-  RealtimeModel w(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30), o);
+  // With half steps after each opening (the default): the step's start kept and taken again
+  // (advance_to), at one step per 20 kHz sample.
+  RealtimeModel w(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30));
   w.advance_to(5e-5);
   w.output(s);
   g_allocations = 0;

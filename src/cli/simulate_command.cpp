@@ -53,11 +53,12 @@ const char* kHelp =
     "                         reduction below --cutoff-hz, fixed step) or kinematic (rigid\n"
     "                         shaft and trains, closed form)\n"
     "  --integrator NAME      reference: cvode-bdf (default), cvode-adams, erk-fixed;\n"
-    "                         realtime: verlet (default) or trigonometric (fixed steps;\n"
-    "                         README, \"Two models\")\n"
+    "                         realtime: matched-verlet (default), verlet or trigonometric\n"
+    "                         (fixed steps; README, \"Two models\")\n"
     "  --rtol X               relative tolerance (default 1e-6)\n"
     "  --fixed-step S         step of erk-fixed, or of realtime [s] (default 1e-6; realtime:\n"
-    "                         1 / (10 x the highest retained frequency))\n"
+    "                         1 / (5 x the highest retained frequency), halved for 0.3 ms\n"
+    "                         after each valve opening)\n"
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
@@ -121,14 +122,18 @@ int run_simulate(const std::vector<std::string>& argv) {
   try {
     kind = runtime::model_from_name(args.value("--model").value_or("reference"));
     if (kind == runtime::ModelKind::Realtime) {
-      const std::string integrator = args.value("--integrator").value_or("verlet");
-      if (integrator == "verlet")
-        realtime.scheme = model::RealtimeScheme::Verlet;
-      else if (integrator == "trigonometric")
-        realtime.scheme = model::RealtimeScheme::Trigonometric;
-      else
+      const std::string integrator = args.value("--integrator").value_or(model::to_string(realtime.scheme));
+      bool known = false;
+      for (const auto scheme : {model::RealtimeScheme::MatchedVerlet, model::RealtimeScheme::Verlet,
+                                model::RealtimeScheme::Trigonometric})
+        if (integrator == model::to_string(scheme)) {
+          realtime.scheme = scheme;
+          known = true;
+        }
+      if (!known)
         throw std::invalid_argument("--integrator '" + integrator +
-                                    "': the realtime model steps with verlet or trigonometric (fixed-step schemes)");
+                                    "': the realtime model steps with matched-verlet, verlet or trigonometric "
+                                    "(fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
       if (args.has("--cutoff-hz")) throw std::invalid_argument("--cutoff-hz: only with --model realtime");

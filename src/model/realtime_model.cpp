@@ -172,7 +172,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   lubricant_ = e.lubricant;
   oil_temperature_K_ = e.lubricant.temperature_K;
   prescribed_drive_ = drive_.type == DriveType::PrescribedSpeed;
-  stiffness_in_kicks_ = options_.scheme == RealtimeScheme::Verlet;
+  stiffness_in_kicks_ = options_.scheme != RealtimeScheme::Trigonometric;
   const CamshaftFe fe(e.camshaft, e.cams, MassMatrix::Lumped);
   const int nodes = fe.node_count();
   Shaft& s = *shaft_;
@@ -298,8 +298,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
   own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
   own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
-  for (Flows& f : flows_)
+  for (Flows& f : flows_) {
     for (auto* c : {&f.xx, &f.xv, &f.vx, &f.vv, &f.half_kick}) c->assign(static_cast<std::size_t>(n_), 0.0);
+    f.inverse_mass.assign(static_cast<std::size_t>(n_), 1.0);
+  }
   double c_coupling = 0.0;  // the damping left explicit: between modes
   for (auto& el : elements_) {
     load_base(el);
@@ -336,11 +338,12 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   const double h_freq = 1.0 / (options_.steps_per_period * high);
   const double h_damp = c_coupling > 0.0 ? 0.5 / c_coupling : h_freq;
   step_ = options_.step_s > 0.0 ? options_.step_s : std::min(h_freq, h_damp);
-  // Beyond these a step would only blow up: Verlet needs w h < 2; the trigonometric scheme
-  // w h < pi (the kicks would alias onto the mode: the impulse method's resonance); the
-  // explicit damping between modes h c < 2.
+  // Beyond these a step would only blow up: Verlet needs w h < 2; the matched scheme w h < pi
+  // (its mass scaling grows without bound there); the trigonometric scheme w h < pi (the kicks
+  // would alias onto the mode: the impulse method's resonance); the explicit damping between
+  // modes h c < 2.
   const double w_high = 2 * M_PI * high;
-  const double h_limit = std::min(stiffness_in_kicks_ ? 2.0 / w_high : M_PI / w_high,
+  const double h_limit = std::min(options_.scheme == RealtimeScheme::Verlet ? 2.0 / w_high : M_PI / w_high,
                                   c_coupling > 0.0 ? 2.0 / c_coupling : 1e300);
   if (step_ >= h_limit)
     throw std::invalid_argument("realtime step " + std::to_string(step_ * 1e6) + " us is beyond the "
@@ -384,7 +387,12 @@ void RealtimeModel::restart(double t, const DriveState& drive) {
 }
 
 const char* to_string(RealtimeScheme s) {
-  return s == RealtimeScheme::Verlet ? "verlet" : "trigonometric";
+  switch (s) {
+    case RealtimeScheme::Verlet: return "verlet";
+    case RealtimeScheme::MatchedVerlet: return "matched-verlet";
+    case RealtimeScheme::Trigonometric: return "trigonometric";
+  }
+  return "?";
 }
 
 void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a, bool coupling_only) {
@@ -485,12 +493,15 @@ void RealtimeModel::load_base(Element& el) {
 
 void RealtimeModel::update_flow(Flows& flows, std::size_t i) {
   const double h = flows.h;
-  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i], h);
+  const double mu =
+      options_.scheme == RealtimeScheme::MatchedVerlet ? ModalFlow::matched_verlet_mass(std::sqrt(own_stiffness_[i]), h) : 1.0;
+  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i] / mu, h);
   flows.xx[i] = f.xx;
   flows.xv[i] = f.xv;
   flows.vx[i] = f.vx;
   flows.vv[i] = f.vv;
-  flows.half_kick[i] = 0.5 * h * f.kick;
+  flows.half_kick[i] = 0.5 * h * f.kick / mu;
+  flows.inverse_mass[i] = 1.0 / mu;
 }
 
 const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
@@ -574,7 +585,8 @@ void RealtimeModel::store_shaft_accelerations(const double* v) {
   const Shaft& s = *shaft_;
   for (int i = s.y.offset; i < n_; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    shaft_accel_[k] = a_[k] - own_damping_[k] * v[k] - (stiffness_in_kicks_ ? 0.0 : own_stiffness_[k] * x_[k]);
+    shaft_accel_[k] = (a_[k] - own_damping_[k] * v[k] - (stiffness_in_kicks_ ? 0.0 : own_stiffness_[k] * x_[k])) *
+                      flows_[last_flows_].inverse_mass[k];
   }
 }
 
@@ -858,7 +870,8 @@ void RealtimeModel::output(Sample& out) {
     o.seat_force_N = el.forces.contact_N[2];
     o.valve_disp_m = probe[Element::kValveDisp];
     o.valve_vel_m_s = probe[Element::kValveVel];
-    o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot);
+    o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot,
+                                                     flows_[last_flows_].inverse_mass.data() + el.offset);
     // The seat's impacts since the last output as the mean acceleration over that interval
     // (what an accelerometer sampled with a boxcar average reads; below the cut-off the
     // impact is short enough for its length not to matter).

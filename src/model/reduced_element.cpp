@@ -168,10 +168,18 @@ ReducedElement::Forces ReducedElement::rk4_step(double t, double h, const Input&
 
 double ReducedElement::valve_accel_from_coupling(const double* eta, const double* eta_dot,
                                                  const double* coupling, bool with_own_stiffness,
-                                                 double u_ddot) const {
+                                                 double u_ddot, const double* inverse_mass) const {
   const int m = modes();
-  double a = valve_input_accel_ * u_ddot +
-             kernels::dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot);
+  double a = valve_input_accel_ * u_ddot;
+  if (inverse_mass) {
+    for (int i = 0; i < m; ++i) {
+      double force = valve_row_[i] * coupling[i] + valve_row_damping_[i] * eta_dot[i];
+      if (!with_own_stiffness) force -= valve_row_stiffness_[i] * eta[i];
+      a += force * inverse_mass[i];
+    }
+    return a;
+  }
+  a += kernels::dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot);
   if (!with_own_stiffness) a -= valve_row_stiffness_.dot(Eigen::Map<const Eigen::VectorXd>(eta, m));
   return a;
 }

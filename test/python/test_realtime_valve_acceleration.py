@@ -1,11 +1,13 @@
 """The real-time model's valve acceleration against the reference model's, both low-passed at
 the cut-off (4th-order Butterworth, zero phase, scipy), over the settled second revolution of
 In.2 alone at 700 r/min: the issue's measure (Pearson r >= 0.95, NRMSE <= 10 %) is NOT met
-over the whole cycle today; this test holds what is measured (r 0.83, NRMSE 0.57: README, "Two
+over the whole cycle today; this test holds what is measured (r 0.82, NRMSE 0.59: README, "Two
 models") so that it cannot get worse unseen, and prints the numbers. Away from the seat's
 events (the valve leaving and reaching its seat, and its bounces there, in the reference) the
-issue's measure holds (r 0.997, NRMSE 0.098), and is asserted: the seat impacts (plastic in the
-real-time model) carry what the whole-cycle figure misses."""
+issue's measure holds (r 0.999, NRMSE 0.075 with the default matched-Verlet scheme at one 50 us
+step per sample; plain Verlet gave 0.098 at 25 us and 0.129 at 50 us, its dispersion of the
+spring's surge modes), and is asserted: the seat impacts (plastic in the real-time model) carry
+what the whole-cycle figure misses."""
 import numpy as np
 import pytest
 
@@ -54,5 +56,5 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
     print(f"  away from the reference's {len(events)} seat events (+-{SEAT_EVENT_WINDOW_S * 1e3:.1f} ms, "
           f"{100 * away.mean():.0f} % of the cycle): r {r_away:.3f}, NRMSE {nrmse_away:.3f}; "
           f"the events hold {100 * share:.0f} % of the reference's energy")
-    assert r_away >= 0.95  # the issue's correlation, away from the seat (measured 0.997)
-    assert nrmse_away < 0.12  # measured 0.098: the issue's 10 % met there, held with a margin
+    assert r_away >= 0.95  # the issue's correlation, away from the seat (measured 0.999)
+    assert nrmse_away < 0.09  # measured 0.075: the issue's 10 % met there (plain Verlet: 0.098, 0.129 at 50 us)

@@ -49,6 +49,16 @@ struct ModalFlow {
       f.kick = -(f.vx + (f.vv - 1.0) * (1.0 - f.xx) / f.xv) / (h * omega2);
     return f;
   }
+  /// The mass mu by which velocity Verlet's kicks of x'' + w^2 x = F / mu make its discrete
+  /// frequency, (2 / h) asin(w h / (2 sqrt(mu))), the mode's own w at step h:
+  /// mu = ((w h / 2) / sin(w h / 2))^2 (1 + (w h)^2 / 12 for small w h). The static response
+  /// w^2 x = F is untouched; what the scaling costs is inertia, mu - 1 of it. Needs w h < pi.
+  static double matched_verlet_mass(double omega, double h) {
+    const double theta = 0.5 * omega * h;
+    if (theta < 1e-4) return 1.0 + theta * theta / 3.0;
+    const double r = theta / std::sin(theta);
+    return r * r;
+  }
   void apply(double& x, double& v) const {
     const double x0 = x;
     x = xx * x0 + xv * v;

@@ -19,10 +19,13 @@
 // The step kicks the coupling forces (contacts, damping between modes, the input) and moves
 // each modal coordinate by the exact flow of its own damping (modal_flow.h), so the
 // Rayleigh-overdamped high shaft modes set no step limit; its own stiffness goes in the kicks
-// (velocity Verlet, the default) or in the flow (trigonometric): RealtimeScheme. The
+// (velocity Verlet; by default with each coordinate's mass scaled so that Verlet's discrete
+// frequency is the mode's own) or in the flow (trigonometric): RealtimeScheme. The
 // velocity-dependent forces are taken at a predicted velocity. The step is 1 / (steps_per_period
-// x the highest retained frequency): w h <= 2 pi / 10 by default, a margin of 3.2 to Verlet's
-// limit w h < 2, and h c <= 1/2 for the explicit damping between modes (largest row sum c).
+// x the highest retained frequency): w h <= 2 pi / 5 by default (one 50 us step per 20 kHz
+// sample at the 4 kHz cut-off), within the matched scheme's limit w h < pi, with h c <= 1/2 for
+// the explicit damping between modes (largest row sum c), and half steps for a while after each
+// valve opening (opening_window_s).
 #pragma once
 
 #include "valvetrain_hil/model/cam_profile.h"
@@ -45,41 +48,51 @@ namespace valvetrain_hil::model {
 /// exact flow, so the Rayleigh-overdamped high shaft modes set no step limit).
 enum class RealtimeScheme {
   /// In the kicks (velocity Verlet): static and quasi-static (inertial) response exact; a mode
-  /// at w is stepped as if at w (1 + (w h)^2 / 24), +1.6 % for the top retained mode at the
-  /// default step (w h = 2 pi / 10; +7 % at twice that step). Needs w h < 2.
+  /// at w is stepped as if at (2 / h) asin(w h / 2), w (1 + (w h)^2 / 24) for small w h: +1.6 %
+  /// for the top retained mode at w h = 2 pi / 10, +8 % at 2 pi / 5 (a 3 kHz surge mode of the
+  /// valve spring +3.7 % at 50 us, measured in its phase over the lift). Needs w h < 2.
   Verlet,
+  /// Verlet with each modal coordinate's mass scaled by mu = ((w h / 2) / sin(w h / 2))^2, so
+  /// that Verlet's discrete frequency (2 / h) asin(w h / (2 sqrt(mu))) is w exactly at any step
+  /// (the idea of selective mass scaling in explicit finite elements, here chosen to cancel
+  /// Verlet's dispersion instead of to lengthen the step): static response exact, every retained
+  /// frequency exact, the quasi-static inertia of the top modes over by mu - 1 (13.6 % for a
+  /// 3.9 kHz mode at 50 us, 3.3 % at 25 us; the low modes that carry the chain's motion
+  /// under the cam: 735 Hz, 0.4 %). The default. Needs w h < pi.
+  MatchedVerlet,
   /// In the exact flow with filtered kicks (Gautschi's method, modal_flow.h): every retained
-  /// frequency exact at any step; the quasi-static inertia of the top modes is over by
-  /// ((w h / 2) / sin(w h / 2))^2, 3.4 % at the default step and 14 % at twice it (peak cam
-  /// force of In.2 at 700 r/min -1.3 % and -3.1 %, measured). Needs w h < pi.
+  /// frequency exact at any step; but the shaft's and the elements' coordinates are coupled
+  /// through the stiff cam contact by kicks alone, and the filtered kicks misweight that
+  /// coupling: the cam force on the lobe is low by an apparent 0.14 kg times the cam's
+  /// acceleration at 25 us and 0.46 kg at 50 us (In.2 at 700 r/min, lobe mean -1.3 % and
+  /// -5.8 %; measured). Needs w h < pi.
   Trigonometric,
 };
+/// "verlet", "matched-verlet", "trigonometric"
 const char* to_string(RealtimeScheme s);
 
 struct RealtimeModelOptions {
   double cutoff_hz = 4000.0;       ///< modes below it are kept, everywhere
-  /// Steps per period of the highest retained frequency (w h = 0.63 against Verlet's limit
-  /// of 2; two steps per 20 kHz sample at the 4 kHz cut-off).
-  double steps_per_period = 10.0;
+  /// Steps per period of the highest retained frequency (w h = 1.26 against the matched
+  /// scheme's limit of pi; one step per 20 kHz sample at the 4 kHz cut-off, whose highest
+  /// retained mode is 3.9 kHz).
+  double steps_per_period = 5.0;
   /// Fixed step [s]; 0: from steps_per_period.
   double step_s = 0.0;
-  RealtimeScheme scheme = RealtimeScheme::Verlet;
+  RealtimeScheme scheme = RealtimeScheme::MatchedVerlet;
   /// The shaft's acceleration at a cam in its element's input acceleration (the previous
   /// step's; with the valve off its seat): the element's dropped modes' inertia then rides on
   /// the shaft too. Off only to measure what it does.
   bool shaft_inertia_at_cams = true;
   /// With > 0: after a valve opens (its rocker takes up the lash, or it leaves its seat) the
   /// steps are halved for this long [s], the step in which it opened taken again in halves
-  /// (at most three evaluations per step). For steps near one per sample: the opening impact's
-  /// force rises within one such step and the top retained modes ring for a millisecond or two
-  /// after it. Measured with 5 steps per period (one 50 us step per 20 kHz sample) on In.2
-  /// against the reference: peak cam force 12 % off at 700 r/min with whole steps throughout,
-  /// 4.7 % at 900 r/min with only the opening step halved, 0.5-2.2 % at 700-1100 r/min with a
-  /// 1.5 ms window, which also keeps the lift-off speed (-4.7 %), at 1.46 steps per sample
-  /// instead of 2; but the valve acceleration away from the seat's events, 12.9 % NRMSE against
-  /// 9.8 % at the default step (the spring's surge modes' phase at 50 us), so not the default
-  /// (README, "Two models").
-  double opening_window_s = 0.0;
+  /// (at most three evaluations per step): at one step per sample a whole step spans the
+  /// opening impact's rise and the top retained modes ring for a while after it. Measured on
+  /// In.2 against the reference at one 50 us step per 20 kHz sample (matched scheme): peak
+  /// cam force 7.7 % off at 700 r/min with whole steps throughout, 0.6 / 1.7 / 2.3 % at 700 / 900
+  /// / 1100 r/min with a 0.3 ms window, at 1.19 steps per sample (eight elements, 1100 r/min;
+  /// README, "Two models"). 0: whole steps throughout.
+  double opening_window_s = 0.3e-3;
 };
 
 class RealtimeModel {
@@ -190,12 +203,13 @@ class RealtimeModel {
   struct Flows {
     double h = 0.0;
     std::vector<double> xx, xv, vx, vv, half_kick;
+    std::vector<double> inverse_mass;  ///< 1 / mu (RealtimeScheme::MatchedVerlet), else 1
   };
   Flows flows_[2];
   int last_flows_ = 0;
   const Flows& flows_for(double h);
   void update_flow(Flows& f, std::size_t coordinate);  ///< its flow over f.h
-  bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet
+  bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet and MatchedVerlet
   LubricantParameters lubricant_;
   double oil_temperature_K_ = 0.0;
   double t_ = 0.0, step_ = 0.0;

@@ -139,9 +139,12 @@ class ReducedElement {
                   Eigen::VectorXd& eta_dot) const;
 
   /// Valve acceleration from coupling() accelerations and the modal state: the modal part plus
-  /// the dropped modes' quasi-static share of the input.
+  /// the dropped modes' quasi-static share of the input. `inverse_mass` (modes() values, or
+  /// null for 1): a stepper's scaling of each mode's mass, whose accelerations are then the
+  /// modal forces times it.
   double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
-                                   bool with_own_stiffness, double u_ddot) const;
+                                   bool with_own_stiffness, double u_ddot,
+                                   const double* inverse_mass = nullptr) const;
   using Probe = ReducedElementProbe;
   /// Displacement of one of the chain's DOFs (ValveTrainElement's order): the modal part plus
   /// the dropped modes' quasi-static response to the loads of the evaluation.
