@@ -69,6 +69,16 @@ VT_INLINE double dot_pair_fixed(int m_dyn, const double* a, const double* x, con
 }
 
 template <int M>
+VT_INLINE double weighted_dot_pair_fixed(int m_dyn, const double* a, const double* x, const double* b, const double* y,
+                                         const double* w) {
+  const int m = M > 0 ? M : m_dyn;
+  double s = 0.0;
+#pragma omp simd reduction(+ : s)
+  for (int i = 0; i < m; ++i) s += (a[i] * x[i] + b[i] * y[i]) * w[i];
+  return s;
+}
+
+template <int M>
 VT_INLINE void dot_pairs_fixed(int m_dyn, int k, const double* a, const double* x, const double* b, const double* y,
                                double* out) {
   const int m = M > 0 ? M : m_dyn;
@@ -98,6 +108,11 @@ struct DotPair {
   static VT_INLINE void run(double& out, A... a) { out = dot_pair_fixed<M>(a...); }
 };
 template <int M>
+struct WeightedDotPair {
+  template <typename... A>
+  static VT_INLINE void run(double& out, A... a) { out = weighted_dot_pair_fixed<M>(a...); }
+};
+template <int M>
 struct DotPairs {
   template <typename... A>
   static VT_INLINE void run(A... a) { dot_pairs_fixed<M>(a...); }
@@ -112,6 +127,13 @@ VT_CLONES void dot_pairs(int m, int k, const double* a, const double* x, const d
 VT_CLONES double dot_pair(int m, const double* a, const double* x, const double* b, const double* y) {
   double out = 0.0;
   dispatch<DotPair>(m, std::make_integer_sequence<int, kFixedUpTo>(), out, m, a, x, b, y);
+  return out;
+}
+
+VT_CLONES double weighted_dot_pair(int m, const double* a, const double* x, const double* b, const double* y,
+                                   const double* w) {
+  double out = 0.0;
+  dispatch<WeightedDotPair>(m, std::make_integer_sequence<int, kFixedUpTo>(), out, m, a, x, b, y, w);
   return out;
 }
 

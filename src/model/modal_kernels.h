@@ -16,6 +16,8 @@ void modal_accelerations(int m, const double* base, const double* input, double 
 
 /// a . x + b . y over m entries.
 double dot_pair(int m, const double* a, const double* x, const double* b, const double* y);
+/// sum of (a_i x_i + b_i y_i) w_i over m entries.
+double weighted_dot_pair(int m, const double* a, const double* x, const double* b, const double* y, const double* w);
 /// out[j] = a_j . x + b_j . y for the k columns a_j, b_j (m each, contiguous) of A and B: k
 /// probes of one state in one call (the mode count dispatched once, not once per probe).
 void dot_pairs(int m, int k, const double* a, const double* x, const double* b, const double* y, double* out);

@@ -157,6 +157,9 @@ struct RealtimeModel::Element : ElementMotion {
   double spring_preload_N = 0.0;
   bool engage_request = true;
   double film_decay = 0.0, film_decay_step = -1.0;  // exp(-h / tau_track) for the step h
+  // Each base's coordinates' flows over the step lengths of flows_ (same index): copied in at a
+  // base switch (recomputing them, sines and exponentials, was 5 % of a run's instructions).
+  std::vector<FlowCoefficients> base_flows[2][2];  // [base][flows_ index], slots each
 };
 
 RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
@@ -283,6 +286,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     for (int b = 0; b < 2; ++b) el.to_other[b] = el.bases[b]->projection_to(*el.bases[1 - b]);
     el.model = el.bases[0].get();
     el.slots = std::max(el.bases[0]->modes(), el.bases[1]->modes());
+    for (auto& per_base : el.base_flows)
+      for (auto& per_step : per_base) per_step.resize(static_cast<std::size_t>(el.slots));
     el.spring_preload_N = p.spring.preload_N;
     el.offset = offset;
     offset += el.slots;
@@ -486,32 +491,41 @@ void RealtimeModel::load_base(Element& el) {
     const auto j = static_cast<std::size_t>(el.offset + i);
     own_stiffness_[j] = i < m.modes() ? k[i] : 0.0;
     own_damping_[j] = i < m.modes() ? c[i] : 0.0;
-    for (Flows& f : flows_)
-      if (f.h > 0.0) update_flow(f, j);
+    for (int k = 0; k < 2; ++k)
+      if (flows_[k].h > 0.0) flows_[k].set(j, el.base_flows[el.base][k][static_cast<std::size_t>(i)]);
   }
 }
 
-void RealtimeModel::update_flow(Flows& flows, std::size_t i) {
-  const double h = flows.h;
+RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h) const {
   const double mu =
-      options_.scheme == RealtimeScheme::MatchedVerlet ? ModalFlow::matched_verlet_mass(std::sqrt(own_stiffness_[i]), h) : 1.0;
-  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : own_stiffness_[i], own_damping_[i] / mu, h);
-  flows.xx[i] = f.xx;
-  flows.xv[i] = f.xv;
-  flows.vx[i] = f.vx;
-  flows.vv[i] = f.vv;
-  flows.half_kick[i] = 0.5 * h * f.kick / mu;
-  flows.inverse_mass[i] = 1.0 / mu;
+      options_.scheme == RealtimeScheme::MatchedVerlet ? ModalFlow::matched_verlet_mass(std::sqrt(omega2), h) : 1.0;
+  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : omega2, damping / mu, h);
+  return {f.xx, f.xv, f.vx, f.vv, 0.5 * h * f.kick / mu, 1.0 / mu};
 }
 
 const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
   // advance_to's equal steps differ in rounding only.
   for (int k : {last_flows_, 1 - last_flows_})
     if (std::abs(h - flows_[k].h) <= 1e-9 * h) return flows_[last_flows_ = k];
-  last_flows_ = 1 - last_flows_;  // the other one, least recently used
-  Flows& f = flows_[last_flows_];
+  const int k = last_flows_ = 1 - last_flows_;  // the other one, least recently used
+  Flows& f = flows_[k];
   f.h = h;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) update_flow(f, i);
+  for (int i = shaft_->y.offset; i < n_; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    f.set(j, flow_of(own_stiffness_[j], own_damping_[j], h));
+  }
+  for (auto& el : elements_) {
+    for (int b = 0; b < 2; ++b) {
+      const ReducedElement& m = *el.bases[b];
+      const auto stiffness = m.modal_stiffness();
+      const auto damping = m.modal_damping_diagonal();
+      for (int i = 0; i < el.slots; ++i)
+        el.base_flows[b][k][static_cast<std::size_t>(i)] =
+            i < m.modes() ? flow_of(stiffness[i], damping[i], h) : flow_of(0.0, 0.0, h);
+    }
+    for (int i = 0; i < el.slots; ++i)
+      f.set(static_cast<std::size_t>(el.offset + i), el.base_flows[el.base][k][static_cast<std::size_t>(i)]);
+  }
   return f;
 }
 

@@ -171,6 +171,8 @@ double ReducedElement::valve_accel_from_coupling(const double* eta, const double
                                                  double u_ddot, const double* inverse_mass) const {
   const int m = modes();
   double a = valve_input_accel_ * u_ddot;
+  if (inverse_mass && with_own_stiffness)
+    return a + kernels::weighted_dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot, inverse_mass);
   if (inverse_mass) {
     for (int i = 0; i < m; ++i) {
       double force = valve_row_[i] * coupling[i] + valve_row_damping_[i] * eta_dot[i];

@@ -200,15 +200,29 @@ class RealtimeModel {
   // Each coordinate's flow over a step h (ModalFlow, by component for the step's loops) and
   // its half kick h/2 psi, for the two step lengths in use (the step, and its half where a
   // contact event is taken again: advance_to), so neither is recomputed at each switch.
+  struct FlowCoefficients {
+    double xx, xv, vx, vv, half_kick;
+    double inverse_mass;  ///< 1 / mu (RealtimeScheme::MatchedVerlet), else 1
+  };
   struct Flows {
     double h = 0.0;
-    std::vector<double> xx, xv, vx, vv, half_kick;
-    std::vector<double> inverse_mass;  ///< 1 / mu (RealtimeScheme::MatchedVerlet), else 1
+    std::vector<double> xx, xv, vx, vv, half_kick, inverse_mass;
+    void set(std::size_t i, const FlowCoefficients& c) {
+      xx[i] = c.xx;
+      xv[i] = c.xv;
+      vx[i] = c.vx;
+      vv[i] = c.vv;
+      half_kick[i] = c.half_kick;
+      inverse_mass[i] = c.inverse_mass;
+    }
   };
   Flows flows_[2];
   int last_flows_ = 0;
+  /// The flows over h, computed where h is new (each element's for both of its bases, kept
+  /// for its base switches).
   const Flows& flows_for(double h);
-  void update_flow(Flows& f, std::size_t coordinate);  ///< its flow over f.h
+  /// A coordinate's flow over h for its own stiffness w^2 and damping c, in this scheme.
+  FlowCoefficients flow_of(double omega2, double damping, double h) const;
   bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet and MatchedVerlet
   LubricantParameters lubricant_;
   double oil_temperature_K_ = 0.0;
