@@ -181,7 +181,7 @@ if(CATKIN_ENABLE_TESTING)
   set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
   foreach(t modal_flow periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
-          camshaft_fe valve_train_element modal_reduction cam_tappet_contact)
+          camshaft_fe valve_train_element modal_reduction cam_tappet_contact modal_kernels)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} vt_model vt_config ${GTEST_MAIN_LIBRARIES})
     target_compile_definitions(test_${t} PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")

@@ -85,6 +85,49 @@ VT_INLINE void dot_pairs_fixed(int m_dyn, int k, const double* a, const double* 
   for (int j = 0; j < k; ++j) out[j] = dot_pair_fixed<M>(m, a + j * m, x, b + j * m, y);
 }
 
+// y (+)= alpha A x and its pair by columns, the rows a compile-time constant where small (the
+// shaft's products at the cams: 8 or 16 rows), accumulated in registers.
+template <int R>
+VT_INLINE void matvec_fixed(int rows_dyn, int cols, const double* a, const double* x, double alpha, bool accumulate,
+                            double* y) {
+  const int rows = R > 0 ? R : rows_dyn;
+  double acc[R > 0 ? R : 1];
+  double* out = R > 0 ? acc : y;
+  for (int i = 0; i < rows; ++i) out[i] = accumulate ? y[i] : 0.0;
+  for (int j = 0; j < cols; ++j) {
+    const double s = alpha * x[j];
+    const double* aj = a + static_cast<long>(j) * rows;
+#pragma omp simd
+    for (int i = 0; i < rows; ++i) out[i] += aj[i] * s;
+  }
+  if constexpr (R > 0)
+    for (int i = 0; i < rows; ++i) y[i] = acc[i];
+}
+
+template <int R>
+VT_INLINE void matvec_pair_fixed(int rows_dyn, int cols, const double* a, const double* x, const double* v, double* y,
+                                 double* z) {
+  const int rows = R > 0 ? R : rows_dyn;
+  double accy[R > 0 ? R : 1], accz[R > 0 ? R : 1];
+  double* oy = R > 0 ? accy : y;
+  double* oz = R > 0 ? accz : z;
+  for (int i = 0; i < rows; ++i) oy[i] = oz[i] = 0.0;
+  for (int j = 0; j < cols; ++j) {
+    const double sx = x[j], sv = v[j];
+    const double* aj = a + static_cast<long>(j) * rows;
+#pragma omp simd
+    for (int i = 0; i < rows; ++i) {
+      oy[i] += aj[i] * sx;
+      oz[i] += aj[i] * sv;
+    }
+  }
+  if constexpr (R > 0)
+    for (int i = 0; i < rows; ++i) {
+      y[i] = accy[i];
+      z[i] = accz[i];
+    }
+}
+
 template <template <int> class F, int... Ms, typename... Args>
 VT_INLINE void dispatch(int m, std::integer_sequence<int, Ms...>, Args&&... args) {
   bool done = false;
@@ -111,6 +154,16 @@ template <int M>
 struct WeightedDotPair {
   template <typename... A>
   static VT_INLINE void run(double& out, A... a) { out = weighted_dot_pair_fixed<M>(a...); }
+};
+template <int M>
+struct Matvec {
+  template <typename... A>
+  static VT_INLINE void run(A... a) { matvec_fixed<M>(a...); }
+};
+template <int M>
+struct MatvecPair {
+  template <typename... A>
+  static VT_INLINE void run(A... a) { matvec_pair_fixed<M>(a...); }
 };
 template <int M>
 struct DotPairs {
@@ -151,28 +204,12 @@ VT_CLONES void modal_accelerations(int m, const double* base, const double* inpu
 
 VT_CLONES void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate,
                       double* y) {
-  if (!accumulate)
-    for (int i = 0; i < rows; ++i) y[i] = 0.0;
-  for (int j = 0; j < cols; ++j) {
-    const double s = alpha * x[j];
-    const double* aj = a + static_cast<long>(j) * rows;
-#pragma omp simd
-    for (int i = 0; i < rows; ++i) y[i] += aj[i] * s;
-  }
+  dispatch<Matvec>(rows, std::make_integer_sequence<int, kFixedUpTo>(), rows, cols, a, x, alpha, accumulate, y);
 }
 
 VT_CLONES void matvec_pair(int rows, int cols, const double* a, const double* x, const double* v, double* y,
                            double* z) {
-  for (int i = 0; i < rows; ++i) y[i] = z[i] = 0.0;
-  for (int j = 0; j < cols; ++j) {
-    const double sx = x[j], sv = v[j];
-    const double* aj = a + static_cast<long>(j) * rows;
-#pragma omp simd
-    for (int i = 0; i < rows; ++i) {
-      y[i] += aj[i] * sx;
-      z[i] += aj[i] * sv;
-    }
-  }
+  dispatch<MatvecPair>(rows, std::make_integer_sequence<int, kFixedUpTo>(), rows, cols, a, x, v, y, z);
 }
 
 VT_CLONES void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha,

@@ -1,0 +1,63 @@
+// The real-time step's kernels (src/model/modal_kernels.*) against Eigen's products, for every
+// size the kernels specialise (1-24) and beyond (their runtime-length path), on random data.
+#include "../src/model/modal_kernels.h"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+namespace kernels = valvetrain_hil::model::kernels;
+
+namespace {
+double tolerance(const Eigen::VectorXd& expected) { return 1e-13 * (1.0 + expected.cwiseAbs().maxCoeff()) * 30; }
+}  // namespace
+
+TEST(ModalKernels, MatrixVectorProductsMatchEigenAtEverySize) {
+  std::srand(7);
+  for (int rows = 1; rows <= 30; ++rows)
+    for (int cols : {1, 3, 8, 12, 17, 30}) {
+      const Eigen::MatrixXd a = Eigen::MatrixXd::Random(rows, cols);
+      const Eigen::VectorXd x = Eigen::VectorXd::Random(cols), v = Eigen::VectorXd::Random(cols);
+      const Eigen::VectorXd y0 = Eigen::VectorXd::Random(rows), xt = Eigen::VectorXd::Random(rows);
+      const double alpha = -1.7;
+
+      Eigen::VectorXd y = y0;
+      kernels::matvec(rows, cols, a.data(), x.data(), alpha, false, y.data());
+      const Eigen::VectorXd plain = alpha * a * x;
+      EXPECT_LT((y - plain).cwiseAbs().maxCoeff(), tolerance(plain)) << rows << " x " << cols;
+      y = y0;
+      kernels::matvec(rows, cols, a.data(), x.data(), alpha, true, y.data());
+      const Eigen::VectorXd accumulated = y0 + alpha * a * x;
+      EXPECT_LT((y - accumulated).cwiseAbs().maxCoeff(), tolerance(accumulated)) << rows << " x " << cols;
+
+      Eigen::VectorXd p(rows), q(rows);
+      kernels::matvec_pair(rows, cols, a.data(), x.data(), v.data(), p.data(), q.data());
+      const Eigen::VectorXd ax = a * x, av = a * v;
+      EXPECT_LT((p - ax).cwiseAbs().maxCoeff(), tolerance(ax)) << rows << " x " << cols;
+      EXPECT_LT((q - av).cwiseAbs().maxCoeff(), tolerance(av)) << rows << " x " << cols;
+
+      Eigen::VectorXd t = Eigen::VectorXd::Random(cols);
+      const Eigen::VectorXd t0 = t;
+      kernels::matvec_transposed(rows, cols, a.data(), xt.data(), alpha, true, t.data());
+      const Eigen::VectorXd transposed = t0 + alpha * a.transpose() * xt;
+      EXPECT_LT((t - transposed).cwiseAbs().maxCoeff(), tolerance(transposed)) << rows << " x " << cols;
+    }
+}
+
+TEST(ModalKernels, DotProductsMatchEigenAtEverySize) {
+  std::srand(11);
+  for (int m = 1; m <= 30; ++m) {
+    const Eigen::VectorXd a = Eigen::VectorXd::Random(m), x = Eigen::VectorXd::Random(m);
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(m), y = Eigen::VectorXd::Random(m);
+    const Eigen::VectorXd w = Eigen::VectorXd::Random(m);
+    const double pair = a.dot(x) + b.dot(y);
+    EXPECT_NEAR(kernels::dot_pair(m, a.data(), x.data(), b.data(), y.data()), pair, 1e-13 * m) << m;
+    const double weighted = (a.cwiseProduct(x) + b.cwiseProduct(y)).dot(w);
+    EXPECT_NEAR(kernels::weighted_dot_pair(m, a.data(), x.data(), b.data(), y.data(), w.data()), weighted, 1e-13 * m)
+        << m;
+    const int k = 5;
+    const Eigen::MatrixXd as = Eigen::MatrixXd::Random(m, k), bs = Eigen::MatrixXd::Random(m, k);
+    double out[k];
+    kernels::dot_pairs(m, k, as.data(), x.data(), bs.data(), y.data(), out);
+    for (int j = 0; j < k; ++j) EXPECT_NEAR(out[j], as.col(j).dot(x) + bs.col(j).dot(y), 1e-13 * m) << m << " " << j;
+  }
+}
