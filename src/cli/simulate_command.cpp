@@ -284,8 +284,10 @@ int run_simulate(const std::vector<std::string>& argv) {
               wall, wall > 0 ? summary.duration_s() / wall : INFINITY);
   if (kind == runtime::ModelKind::Realtime) {
     const auto st = sim->statistics();
-    std::printf("  solver %s, fixed step %.2f us: %ld steps, %ld evaluations\n", model::to_string(realtime.scheme),
-                st.last_step_s * 1e6, st.steps, st.rhs_evaluations);
+    std::printf("  solver %s, fixed steps of at most %.2f us: %ld steps (%.2f per output sample), %ld evaluations\n",
+                model::to_string(realtime.scheme), st.last_step_s * 1e6, st.steps,
+                static_cast<double>(st.steps) / std::max(1.0, std::round(summary.duration_s() * sample_rate)),
+                st.rhs_evaluations);
   } else if (sim->integrator_name() != "none") {
     const auto st = sim->statistics();
     std::printf("  solver %s, rtol %g: %ld steps, %ld RHS, %ld Jacobians, %ld linear set-ups, "

@@ -358,11 +358,14 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
                                 std::to_string(std::min(h_freq, h_damp) * 1e6) + " us");
 
   layout_.model_name = "realtime";
-  char desc[256];
+  char desc[320], window[96] = "";
+  if (options_.opening_window_s > 0.0)
+    std::snprintf(window, sizeof window, ", halved for %.2g ms after each valve opening", options_.opening_window_s * 1e3);
   std::snprintf(desc, sizeof desc,
                 "realtime: modal reduction of the reference model below %.0f Hz (%d coordinates, "
-                "highest retained %.0f Hz), %s scheme at a fixed %.1f us step",
-                options_.cutoff_hz, n_, high, to_string(options_.scheme), step_ * 1e6);
+                "highest retained %.0f Hz), %s scheme, fixed steps of at most %.1f us (equal ones to each "
+                "output sample%s)",
+                options_.cutoff_hz, n_, high, to_string(options_.scheme), step_ * 1e6, window);
   layout_.model_description = desc;
   layout_.node_positions_m = fe.node_positions_m();
   step_start_ = std::make_unique<StepStart>();
