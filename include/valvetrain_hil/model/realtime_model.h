@@ -56,7 +56,7 @@ enum class RealtimeScheme {
   /// that Verlet's discrete frequency (2 / h) asin(w h / (2 sqrt(mu))) is w exactly at any step
   /// (the idea of selective mass scaling in explicit finite elements, here chosen to cancel
   /// Verlet's dispersion instead of to lengthen the step): static response exact, every retained
-  /// frequency exact, the quasi-static inertia of the top modes over by mu - 1 (13.6 % for a
+  /// frequency exact, the quasi-static inertia of the top modes over by mu - 1 (13.4 % for a
   /// 3.9 kHz mode at 50 us, 3.3 % at 25 us; the low modes that carry the chain's motion
   /// under the cam: 735 Hz, 0.4 %). The default. Needs w h < pi.
   MatchedVerlet,
