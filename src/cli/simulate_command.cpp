@@ -60,6 +60,8 @@ const char* kHelp =
     "                         1 / (5 x the highest retained frequency), halved for 0.3 ms\n"
     "                         after each valve opening)\n"
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
+    "  --opening-window S     realtime: half steps for S seconds after each valve opening\n"
+    "                         (default 3e-4; 0: whole steps throughout)\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --sensors FILE.yaml    virtual sensors (config/virtual_sensors.yaml) into the bag:\n"
@@ -95,7 +97,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--can-profile", "--sensors"},
+                        "--fixed-step", "--cutoff-hz", "--opening-window", "--can-profile", "--sensors"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -136,7 +138,8 @@ int run_simulate(const std::vector<std::string>& argv) {
                                     "(fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
-      if (args.has("--cutoff-hz")) throw std::invalid_argument("--cutoff-hz: only with --model realtime");
+      for (const char* option : {"--cutoff-hz", "--opening-window"})
+        if (args.has(option)) throw std::invalid_argument(std::string(option) + ": only with --model realtime");
       settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
     }
   } catch (const std::invalid_argument& e) {
@@ -145,6 +148,10 @@ int run_simulate(const std::vector<std::string>& argv) {
   settings.relative_tolerance = args.number("--rtol", 0.0).value_or(1e-6);
   settings.fixed_step_s = args.number("--fixed-step", 0.0).value_or(1e-6);
   realtime.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(realtime.cutoff_hz);
+  if (const auto window = args.number("--opening-window", -HUGE_VAL)) {
+    if (*window < 0.0) throw UsageError("--opening-window " + *args.value("--opening-window") + ": expected 0 or more seconds");
+    realtime.opening_window_s = *window;
+  }
   if (kind == runtime::ModelKind::Realtime && args.has("--fixed-step")) realtime.step_s = settings.fixed_step_s;
   const auto outs = args.values("--out");
   if (outs.empty()) throw UsageError("--out FILE.bag or FILE.csv is required");

@@ -222,3 +222,25 @@ def test_a_real_time_start_at_an_8_khz_cut_off_settles_and_runs(tmp_path):
     assert p.returncode == 0, p.stderr
     data = [l for l in out.read_text().splitlines() if not l.startswith("#")]
     assert len(data) == 1 + 201 and "In.1.normal_force_N" in data[0]
+
+
+def test_the_opening_window_sets_how_many_steps_a_run_takes(tmp_path):
+    """--opening-window (realtime only): 0 gives one step per 20 kHz sample, the default 0.3 ms a
+    few per cent more (the half steps after each valve opening; eight elements at 1100 r/min:
+    1.19 per sample), a longer window more; refused for the reference model and when negative."""
+    def steps_per_sample(*extra):
+        p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.06,
+                           "--out", tmp_path / "run.csv", *extra)
+        assert p.returncode == 0, p.stderr
+        m = re.search(r"fixed steps of at most [0-9.]+ us: [0-9]+ steps \(([0-9.]+) per output sample\)", p.stdout)
+        assert m, p.stdout
+        return float(m.group(1))
+    whole, default, long = steps_per_sample("--opening-window", 0), steps_per_sample(), steps_per_sample("--opening-window", 1.5e-3)
+    assert whole == pytest.approx(1.0, abs=0.005)
+    assert 1.05 < default < 1.4 and long > default + 0.1
+    p = run_valvetrain("simulate", CONFIG, "--model", "reference", "--cam-rpm", 700, "--duration", 0.001,
+                       "--opening-window", 1e-3, "--out", tmp_path / "ref.csv")
+    assert p.returncode == 2 and "--opening-window: only with --model realtime" in p.stderr
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 700, "--duration", 0.001,
+                       "--opening-window", -1e-3, "--out", tmp_path / "neg.csv")
+    assert p.returncode == 2 and "--opening-window" in p.stderr
