@@ -487,16 +487,10 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
 }
 
 void RealtimeModel::load_base(Element& el) {
-  const ReducedElement& m = *el.model;
-  const auto k = m.modal_stiffness();
-  const auto c = m.modal_damping_diagonal();
-  for (int i = 0; i < el.slots; ++i) {
-    const auto j = static_cast<std::size_t>(el.offset + i);
-    own_stiffness_[j] = i < m.modes() ? k[i] : 0.0;
-    own_damping_[j] = i < m.modes() ? c[i] : 0.0;
-    for (int k = 0; k < 2; ++k)
-      if (flows_[k].h > 0.0) flows_[k].set(j, el.base_flows[el.base][k][static_cast<std::size_t>(i)]);
-  }
+  for (int k = 0; k < 2; ++k)
+    if (flows_[k].h > 0.0)
+      for (int i = 0; i < el.slots; ++i)
+        flows_[k].set(static_cast<std::size_t>(el.offset + i), el.base_flows[el.base][k][static_cast<std::size_t>(i)]);
 }
 
 RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h) const {
@@ -887,8 +881,10 @@ void RealtimeModel::output(Sample& out) {
     o.seat_force_N = el.forces.contact_N[2];
     o.valve_disp_m = probe[Element::kValveDisp];
     o.valve_vel_m_s = probe[Element::kValveVel];
-    o.valve_accel_mps2 = m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot,
-                                                     flows_[last_flows_].inverse_mass.data() + el.offset);
+    const double* inverse_mass =
+        options_.scheme == RealtimeScheme::MatchedVerlet ? flows_[last_flows_].inverse_mass.data() + el.offset : nullptr;
+    o.valve_accel_mps2 =
+        m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot, inverse_mass);
     // The seat's impacts since the last output as the mean acceleration over that interval
     // (what an accelerometer sampled with a boxcar average reads; below the cut-off the
     // impact is short enough for its length not to matter).

@@ -171,16 +171,8 @@ double ReducedElement::valve_accel_from_coupling(const double* eta, const double
                                                  double u_ddot, const double* inverse_mass) const {
   const int m = modes();
   double a = valve_input_accel_ * u_ddot;
-  if (inverse_mass && with_own_stiffness)
+  if (inverse_mass)  // a mass-scaled Verlet: each mode's stiffness is in its kicks
     return a + kernels::weighted_dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot, inverse_mass);
-  if (inverse_mass) {
-    for (int i = 0; i < m; ++i) {
-      double force = valve_row_[i] * coupling[i] + valve_row_damping_[i] * eta_dot[i];
-      if (!with_own_stiffness) force -= valve_row_stiffness_[i] * eta[i];
-      a += force * inverse_mass[i];
-    }
-    return a;
-  }
   a += kernels::dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot);
   if (!with_own_stiffness) a -= valve_row_stiffness_.dot(Eigen::Map<const Eigen::VectorXd>(eta, m));
   return a;

@@ -167,7 +167,7 @@ class RealtimeModel {
   /// stiffness and damping (what the step's exact flow integrates).
   void evaluate(double t, const double* x, const double* v, double* a, bool coupling_only = false);
   void update_films(double h);
-  /// Each coordinate's own stiffness and damping (and its flow) from the element's base.
+  /// The element's coordinates' flows from its base's (Element::base_flows).
   void load_base(Element& el);
   /// The element in `base` from now on; `project`: its state carried across
   /// (ReducedElement::project), else zeroed.
@@ -196,7 +196,9 @@ class RealtimeModel {
   // acceleration (the dropped modes' inertia moves with the shaft at the cam).
   std::vector<double> shaft_accel_;
   void store_shaft_accelerations(const double* v);
-  std::vector<double> own_stiffness_, own_damping_;  // w_i^2, c_ii per coordinate
+  // w_i^2, c_ii of the shaft's coordinates (at their global index; the elements' are in their
+  // bases' flows, Element::base_flows)
+  std::vector<double> own_stiffness_, own_damping_;
   // Each coordinate's flow over a step h (ModalFlow, by component for the step's loops) and
   // its half kick h/2 psi, for the two step lengths in use (the step, and its half where a
   // contact event is taken again: advance_to), so neither is recomputed at each switch.

@@ -140,8 +140,8 @@ class ReducedElement {
 
   /// Valve acceleration from coupling() accelerations and the modal state: the modal part plus
   /// the dropped modes' quasi-static share of the input. `inverse_mass` (modes() values, or
-  /// null for 1): a stepper's scaling of each mode's mass, whose accelerations are then the
-  /// modal forces times it.
+  /// null for 1): a mass-scaled Verlet's scaling of each mode's mass (its stiffness in the
+  /// kicks, so with_own_stiffness), whose accelerations are then the modal forces times it.
   double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
                                    bool with_own_stiffness, double u_ddot,
                                    const double* inverse_mass = nullptr) const;
