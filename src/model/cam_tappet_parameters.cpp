@@ -15,6 +15,7 @@ CamTappetParameters cam_tappet_parameters(const EngineParameters& e, const CamPa
                                          e.surfaces.tappet_youngs_modulus_Pa, e.surfaces.tappet_poisson_ratio);
   p.viscosity_Pa_s = viscosity_at(e.lubricant, e.lubricant.temperature_K);
   p.pressure_viscosity_1_Pa = e.lubricant.pressure_viscosity_1_Pa;
+  p.film_material_term = dowson_higginson_material_term(p.pressure_viscosity_1_Pa, p.reduced_modulus_Pa);
   p.limiting_shear_stress_Pa = e.lubricant.limiting_shear_stress_Pa;
   p.roughness_m = e.surfaces.composite_roughness_m;
   p.boundary_friction = e.surfaces.boundary_friction_coefficient;

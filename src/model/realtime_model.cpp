@@ -568,7 +568,8 @@ int RealtimeModel::seat_base(const Element& el) {
 void RealtimeModel::seat_contacts() {
   // A valve that reaches its seat stays on it (the projection takes its velocity: a plastic
   // impact, reported as the impulse it is); one the seat no longer holds leaves it.
-  for (auto& el : elements_) set_base(el, seat_base(el), true);
+  for (auto& el : elements_)
+    if (const int base = seat_base(el); base != el.base) set_base(el, base, true);
 }
 
 void RealtimeModel::update_films(double h) {

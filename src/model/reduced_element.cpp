@@ -271,10 +271,14 @@ void ReducedElement::measure(const ProbeSet& set, const double* eta, const doubl
   kernels::dot_pairs(m, k, set.on_eta.data(), eta, set.on_eta_dot.data(), eta_dot, out);
   const double* s = set.scalars.data();  // k x 5, column-major
   const double* c = set.on_correction.data();  // k x 3
-  const double* g = f.correction_N.data();
-  for (int j = 0; j < k; ++j)
-    out[j] += s[j] + s[j + k] * u + s[j + 2 * k] * u_dot + s[j + 3 * k] * u_ddot + s[j + 4 * k] * f_in +
-              (c[j] * g[0] + c[j + k] * g[1] + c[j + 2 * k] * g[2]);
+  // In locals: out might alias them for all the compiler knows (it versioned the loop on it,
+  // half of this function's instructions at five probes).
+  const double g0 = f.correction_N[0], g1 = f.correction_N[1], g2 = f.correction_N[2];
+  for (int j = 0; j < k; ++j) {
+    const double sum = s[j] + s[j + k] * u + s[j + 2 * k] * u_dot + s[j + 3 * k] * u_ddot + s[j + 4 * k] * f_in +
+                       (c[j] * g0 + c[j + k] * g1 + c[j + 2 * k] * g2);
+    out[j] += sum;
+  }
 }
 
 Eigen::VectorXd ReducedElement::equilibrium(double u) const {

@@ -45,6 +45,9 @@ struct CamTappetParameters {
   double reduced_modulus_Pa = 0.0;
   double viscosity_Pa_s = 0.0;  ///< eta0 at the oil temperature
   double pressure_viscosity_1_Pa = 0.0;
+  /// dowson_higginson_material_term of alpha and E' (cam_tappet_parameters() sets it); 0: from
+  /// them at each evaluation.
+  double film_material_term = 0.0;
   double limiting_shear_stress_Pa = 0.0;
   double roughness_m = 0.0;
   double boundary_friction = 0.0;
@@ -102,8 +105,10 @@ void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s
   const double e_red = p.reduced_modulus_Pa, eta0 = p.viscosity_Pa_s;
   const T w_line = fn / p.length_m;
   // Steady film (Dowson-Higginson), capped as the load vanishes.
-  const T h_dh_raw = dowson_higginson_min_film<T>(fn, u_m, rho, p.length_m, e_red, eta0,
-                                                  p.pressure_viscosity_1_Pa);
+  const double material = p.film_material_term > 0.0
+                              ? p.film_material_term
+                              : dowson_higginson_material_term(p.pressure_viscosity_1_Pa, e_red);
+  const T h_dh_raw = dowson_higginson_min_film_with<T>(fn, u_m, rho, p.length_m, e_red, eta0, material);
   const T h_dh = h_dh_raw < p.max_film_m ? h_dh_raw : T(p.max_film_m);
   r.film_dh_m = value_of(h_dh);
   const T squeeze = w_line / (3.0 * std::sqrt(2.0) * M_PI * eta0 * rho * sqrt(rho));

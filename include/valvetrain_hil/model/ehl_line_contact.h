@@ -32,18 +32,34 @@ struct LineContact {
   double pressure_viscosity_1_Pa = 0.0;  ///< alpha
 };
 
+/// The Dowson-Higginson film's material term (alpha E')^0.54: a constant of the contact, which a
+/// caller on a hot path computes once (a third of the law's powers).
+inline double dowson_higginson_material_term(double pressure_viscosity_1_Pa, double reduced_modulus_Pa) {
+  return std::pow(pressure_viscosity_1_Pa * reduced_modulus_Pa, 0.54);
+}
+
 /// Dowson-Higginson minimum film thickness [m] for any scalar type T (double, or an
-/// automatic-differentiation type); load and radius must be positive. A vanishing u_m gives a
-/// vanishing film (the 1e-30 keeps the derivative finite there).
+/// automatic-differentiation type) with the material term given; load and radius must be
+/// positive. A vanishing u_m gives a vanishing film (the 1e-30 keeps the derivative finite there).
+template <typename T>
+T dowson_higginson_min_film_with(const T& load_N, const T& entraining_velocity_m_s, const T& radius_m,
+                                 double length_m, double reduced_modulus_Pa, double viscosity_Pa_s,
+                                 double material_term) {
+  using std::pow;
+  const T u_abs = entraining_velocity_m_s >= 0.0 ? entraining_velocity_m_s : T(-entraining_velocity_m_s);
+  const T er = reduced_modulus_Pa * radius_m;
+  return radius_m * 2.65 * pow(viscosity_Pa_s * u_abs / er + 1e-30, 0.70) * material_term *
+         pow(load_N / (er * length_m), -0.13);
+}
+
+/// The same with the material term from alpha.
 template <typename T>
 T dowson_higginson_min_film(const T& load_N, const T& entraining_velocity_m_s, const T& radius_m,
                             double length_m, double reduced_modulus_Pa, double viscosity_Pa_s,
                             double pressure_viscosity_1_Pa) {
-  using std::pow;
-  const T u_abs = entraining_velocity_m_s >= 0.0 ? entraining_velocity_m_s : T(-entraining_velocity_m_s);
-  const T er = reduced_modulus_Pa * radius_m;
-  return radius_m * 2.65 * pow(viscosity_Pa_s * u_abs / er + 1e-30, 0.70) *
-         pow(pressure_viscosity_1_Pa * reduced_modulus_Pa, 0.54) * pow(load_N / (er * length_m), -0.13);
+  return dowson_higginson_min_film_with<T>(load_N, entraining_velocity_m_s, radius_m, length_m, reduced_modulus_Pa,
+                                           viscosity_Pa_s,
+                                           dowson_higginson_material_term(pressure_viscosity_1_Pa, reduced_modulus_Pa));
 }
 
 /// The same for doubles; NaN where the law does not apply (load, radius or length not positive).
