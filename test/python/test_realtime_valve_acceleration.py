@@ -7,7 +7,13 @@ events (the valve leaving and reaching its seat, and its bounces there, in the r
 issue's measure holds (r 0.999, NRMSE 0.075 with the default matched-Verlet scheme at one 50 us
 step per sample; plain Verlet gave 0.098 at 25 us and 0.129 at 50 us, its dispersion of the
 spring's surge modes), and is asserted: the seat impacts (plastic in the real-time model) carry
-what the whole-cycle figure misses."""
+what the whole-cycle figure misses.
+
+The issue's spectral measure over the synchronous cycle (the two settled revolutions resampled
+by cam angle and averaged, their cam harmonics up to the cut-off): within 2 dB at the
+valve-train mode (the reference's largest harmonic from 600 to 850 Hz: measured +0.3 dB,
+asserted), but at only 85 of the 341 harmonics within 40 dB of the largest (the seat's impacts
+again: 1-3 kHz is 6 dB low in the median), held."""
 import numpy as np
 import pytest
 
@@ -27,7 +33,8 @@ def valve_signals(tmp_path, model):
     head = lines[0].split(",")
     data = np.genfromtxt(lines[1:], delimiter=",")
     column = lambda name: data[:, head.index(name)]  # noqa: E731
-    return column("time_s"), column("In.2.valve_accel_mps2"), column("In.2.valve_disp_m")
+    return (column("time_s"), column("In.2.valve_accel_mps2"), column("In.2.valve_disp_m"),
+            np.unwrap(column("cam_angle_rad")))
 
 
 def agreement(a, b):
@@ -35,8 +42,8 @@ def agreement(a, b):
 
 
 def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_path):
-    t, ref, lift = valve_signals(tmp_path, "reference")
-    t_rt, rt, _ = valve_signals(tmp_path, "realtime")
+    t, ref, lift, angle = valve_signals(tmp_path, "reference")
+    t_rt, rt, _, angle_rt = valve_signals(tmp_path, "realtime")
     assert np.array_equal(t, t_rt)
     sos = signal.butter(4, 4000.0, fs=20000.0, output="sos")
     last = t > t[-1] - 60 / 700
@@ -58,3 +65,31 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
           f"the events hold {100 * share:.0f} % of the reference's energy")
     assert r_away >= 0.95  # the issue's correlation, away from the seat (measured 0.999)
     assert nrmse_away < 0.09  # measured 0.075: the issue's 10 % met there (plain Verlet: 0.098, 0.129 at 50 us)
+
+    # The spectra over the synchronous cycle: cam harmonics of each model's low-passed signal.
+    la, lb = (harmonic_levels_db(signal.sosfiltfilt(sos, x), phi) for x, phi in ((ref, angle), (rt, angle_rt)))
+    harmonic_hz = np.arange(1, len(la) + 1) * 700 / 60
+    counted = la > la.max() - 40
+    within = counted & (np.abs(lb - la) <= 2)
+    print(f"  cam harmonics to 4 kHz within 40 dB of the largest: {counted.sum()}, within 2 dB: {within.sum()}")
+    for lo, hi in ((0, 500), (500, 1000), (1000, 2000), (2000, 3000), (3000, 4000)):
+        band = counted & (harmonic_hz >= lo) & (harmonic_hz < hi)
+        print(f"    {lo}-{hi} Hz: {band.sum()} harmonics, {np.sum(within & band)} within 2 dB, median "
+              f"{np.median(lb[band] - la[band]):+.1f} dB")
+    mode = np.flatnonzero((harmonic_hz > 600) & (harmonic_hz < 850))
+    peak = mode[np.argmax(la[mode])]
+    print(f"  valve-train mode (the reference's largest harmonic from 600 to 850 Hz, {harmonic_hz[peak]:.0f} Hz): "
+          f"{lb[peak] - la[peak]:+.2f} dB")
+    assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode (measured +0.3 dB)
+    assert within.sum() >= 75  # measured 85 of 341: held
+
+
+def harmonic_levels_db(x, angle, revolutions=2, per_revolution=2048):
+    """Cam harmonics 1 .. 342 (to 4 kHz at 700 r/min) of x over its last whole revolutions, x
+    resampled on a uniform grid of the cam angle and averaged over them (time-synchronous)."""
+    last = np.floor(angle[-1] / (2 * np.pi))
+    grid = 2 * np.pi * (last - revolutions) + np.arange(revolutions * per_revolution) * 2 * np.pi / per_revolution
+    cycle = np.interp(grid, angle, x).reshape(revolutions, per_revolution).mean(axis=0)
+    amplitude = 2 * np.abs(np.fft.rfft(cycle)) / per_revolution
+    harmonics = int(4000.0 / (700 / 60))
+    return 20 * np.log10(amplitude[1:harmonics + 1] + 1e-30)
