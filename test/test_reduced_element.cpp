@@ -133,3 +133,42 @@ TEST(ReducedElement, StaticEquilibriumHoldsTheValveOnItsSeatThroughTheLashTakeUp
   EXPECT_GT(checked, 100);
   EXPECT_LE(disagree, 2);  // at the crack-open lift only (the two bases' statics differ there by rounding)
 }
+
+TEST(ReducedElement, AProbeSetGivesEachOfItsProbes) {
+  // measure() takes all of a set's probes in one product; each probe on its own is its
+  // definition: weights on the modal state, the input and the contact corrections.
+  const auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  for (const bool seated : {false, true}) {
+    const ReducedElement el(e.valve_trains[2], 4000.0, seated, true);
+    const std::vector<ReducedElement::Probe> probes = {
+        el.displacement(ValveTrainElement::kTappet), el.displacement(ValveTrainElement::kValveLower),
+        el.velocity(ValveTrainElement::kValveLower), el.connection_force(ValveTrainElement::kPushrodSpring),
+        el.connection_force(ValveTrainElement::kTappetPushrod)};
+    const auto set = ReducedElement::probe_set(probes);
+    const int m = el.modes();
+    Eigen::VectorXd eta(m), eta_dot(m);
+    for (int i = 0; i < m; ++i) {
+      eta[i] = 1e-5 * std::sin(1.0 + i);
+      eta_dot[i] = 3e-3 * std::cos(2.0 + 0.5 * i);
+    }
+    const double u = 2.1e-3, u_dot = 0.31, u_ddot = -850.0;
+    ReducedElement::Forces f;
+    f.correction_N = Eigen::Vector3d(120.0, -35.0, 7.5);
+    double out[8];
+    el.measure(set, eta.data(), eta_dot.data(), u, u_dot, u_ddot, f, out);
+    const auto& ct = el.full().connections()[ValveTrainElement::kCamTappet];
+    const double input_force = ct.stiffness * u + ct.damping * u_dot;
+    for (std::size_t j = 0; j < probes.size(); ++j) {
+      const auto& p = probes[j];
+      const double expected = p.on_eta.dot(eta) + p.on_eta_dot.dot(eta_dot) + p.constant + p.on_u * u +
+                              p.on_u_dot * u_dot + p.on_u_ddot * u_ddot + p.on_input_force * input_force +
+                              p.on_correction.dot(f.correction_N);
+      const double scale = p.on_eta.cwiseAbs().dot(eta.cwiseAbs()) + p.on_eta_dot.cwiseAbs().dot(eta_dot.cwiseAbs()) +
+                           std::abs(p.constant) + std::abs(p.on_u * u) + std::abs(p.on_u_dot * u_dot) +
+                           std::abs(p.on_u_ddot * u_ddot) + std::abs(p.on_input_force * input_force) +
+                           p.on_correction.cwiseAbs().dot(f.correction_N.cwiseAbs());
+      EXPECT_NEAR(out[j], expected, 1e-13 * scale) << "probe " << j << (seated ? ", seated base" : ", open base");
+      EXPECT_GT(std::abs(expected), 1e-6 * scale) << "probe " << j << " carries no signal in this test";
+    }
+  }
+}

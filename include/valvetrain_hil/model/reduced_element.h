@@ -45,8 +45,6 @@ struct ReducedElementProbe {
   Eigen::Vector3d on_correction = Eigen::Vector3d::Zero();
 };
 
-/// Several probes evaluated together: their modal weights as the columns of two matrices, so
-/// an output of all of them is two small matrix products.
 /// How the state of one base becomes that of another when the valve leaves or reaches its
 /// seat: the chain's physical displacement and velocity (retained modes plus the dropped
 /// modes' quasi-static share) projected on the new base's modes, eta' = Phi'^T M q. What the
@@ -58,6 +56,9 @@ struct ReducedElementProjection {
   double k_input = 0.0, c_input = 0.0;  ///< the closed cam spring's force k u + c u'
 };
 
+/// Several probes evaluated together: their modal weights as the columns of two matrices, so
+/// an output of all of them is two small matrix products (one kernel call: a padded 8-row
+/// product over [eta; eta'; scalars] instead, tried, took 10 % more instructions).
 struct ReducedElementProbeSet {
   Eigen::MatrixXd on_eta, on_eta_dot;  ///< modes x probes
   Eigen::MatrixXd scalars;             ///< probes x 5: constant, u, u', u'', input force
