@@ -45,6 +45,7 @@ add_library(vt_model
   src/model/reference_model.cpp
   src/model/modal_reduction.cpp
   src/model/reduced_element.cpp
+  src/model/seat_restitution.cpp
   src/model/modal_kernels.cpp
   src/model/cam_tappet_parameters.cpp
   src/model/realtime_model.cpp)
@@ -244,6 +245,9 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   catkin_add_gtest(test_reduced_element test/test_reduced_element.cpp)
   target_link_libraries(test_reduced_element vt_config vt_solver ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_seat_restitution test/test_seat_restitution.cpp)
+  target_link_libraries(test_seat_restitution vt_config ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_seat_restitution PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")
   catkin_add_gtest(test_realtime_model test/test_realtime_model.cpp)
   target_link_libraries(test_realtime_model vt_config vt_runtime ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_realtime_model PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}")

@@ -49,9 +49,11 @@ def element_metrics(c, e, k, width_m, limit):
     out["tilt_over_min_film"] = tilt_m / out["min_film_thickness_m"] if out["min_film_thickness_m"] else None
     out["tilt_over_film_same_instant"] = float(np.max(slope[loaded] * width_m / film[loaded])) if loaded.any() else None
     out["lubrication_flag"] = out["tilt_over_min_film"] is not None and out["tilt_over_min_film"] > limit
-    # Seating: the first sample, after the lift, with the seat loaded again.
+    # Seating: the first sample, after the lift, with the seat loaded again or the valve through
+    # its seat (the real-time model takes a bounce's impulse within a step, without loading the
+    # seat).
     after = np.flatnonzero(lifting)
-    seated = np.flatnonzero((np.arange(len(seat)) > (after[-1] if len(after) else -1)) & (seat > 0.0))
+    seated = np.flatnonzero((np.arange(len(seat)) > (after[-1] if len(after) else -1)) & ((seat > 0.0) | (vdisp <= 0.0)))
     if len(after) and len(seated):
         i = seated[0]
         out["seating_velocity_m_s"] = float(abs(vvel[max(i - 1, 0)]))
@@ -92,7 +94,7 @@ def main(d, plots=True):
               "definitions": {"window": "the last revolution of each run",
                               "tappet_leaves_cam": f"normal force zero while the kinematic lift is above {LIFTING_M * 1e3:g} mm",
                               "valve_bounces": f"the valve back off its seat by more than {BOUNCE_M * 1e6:g} um after it first seats",
-                              "seating_velocity_m_s": "the valve's speed one sample before the seat is loaded again",
+                              "seating_velocity_m_s": "the valve's speed one sample before it is back on its seat",
                               "tilt_over_min_film": "max |bending slope| x lobe width / minimum film of the revolution",
                               "tilt_over_film_same_instant": "max of |slope| x width / film while the load is above 10 % "
                                                              "of its peak",

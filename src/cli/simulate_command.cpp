@@ -62,6 +62,8 @@ const char* kHelp =
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
     "  --opening-window S     realtime: half steps for S seconds after each valve opening\n"
     "                         (default 3e-4; 0: whole steps throughout)\n"
+    "  --seat-impacts KIND    realtime: bounce (default: the valve bounces off its seat with\n"
+    "                         the reference valve's restitution) or plastic\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --sensors FILE.yaml    virtual sensors (config/virtual_sensors.yaml) into the bag:\n"
@@ -97,7 +99,8 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--opening-window", "--can-profile", "--sensors"},
+                        "--fixed-step", "--cutoff-hz", "--opening-window", "--seat-impacts", "--can-profile",
+                        "--sensors"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);
@@ -138,7 +141,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                                     "(fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
-      for (const char* option : {"--cutoff-hz", "--opening-window"})
+      for (const char* option : {"--cutoff-hz", "--opening-window", "--seat-impacts"})
         if (args.has(option)) throw std::invalid_argument(std::string(option) + ": only with --model realtime");
       settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
     }
@@ -151,6 +154,11 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (const auto window = args.number("--opening-window", -HUGE_VAL)) {
     if (*window < 0.0) throw UsageError("--opening-window " + *args.value("--opening-window") + ": expected 0 or more seconds");
     realtime.opening_window_s = *window;
+  }
+  if (const auto impacts = args.value("--seat-impacts")) {
+    if (*impacts != "bounce" && *impacts != "plastic")
+      throw UsageError("--seat-impacts '" + *impacts + "': expected bounce or plastic");
+    realtime.seat_bounces = *impacts == "bounce";
   }
   if (kind == runtime::ModelKind::Realtime && args.has("--fixed-step")) realtime.step_s = settings.fixed_step_s;
   const auto outs = args.values("--out");

@@ -8,6 +8,7 @@
 #include "valvetrain_hil/model/lubricant.h"
 #include "valvetrain_hil/model/modal_reduction.h"
 #include "valvetrain_hil/model/phasing.h"
+#include "valvetrain_hil/model/seat_restitution.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -155,6 +156,9 @@ struct RealtimeModel::Element : ElementMotion {
   enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
   ReducedElement::ProbeSet probes[2];
   double spring_preload_N = 0.0;
+  // The valve's restitution on its seat (seat_restitution.h) and the deceleration its spring's
+  // preload gives it off the seat (what ends a bounce).
+  double seat_restitution = 0.0, seat_deceleration_m_s2 = 0.0;
   bool engage_request = true;
   double film_decay = 0.0, film_decay_step = -1.0;  // exp(-h / tau_track) for the step h
   // Each base's coordinates' flows over the step lengths of flows_ (same index): copied in at a
@@ -289,6 +293,9 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     for (auto& per_base : el.base_flows)
       for (auto& per_step : per_base) per_step.resize(static_cast<std::size_t>(el.slots));
     el.spring_preload_N = p.spring.preload_N;
+    const ValveOnSeat valve = valve_on_seat(el.model->full());
+    el.seat_restitution = seat_restitution(valve);
+    el.seat_deceleration_m_s2 = p.spring.preload_N / (valve.lower_mass_kg + valve.upper_mass_kg);
     el.offset = offset;
     offset += el.slots;
     const auto& ct = el.model->full().connections()[ValveTrainElement::kCamTappet];
@@ -565,11 +572,33 @@ int RealtimeModel::seat_base(const Element& el) {
   return el.base == 0 ? (el.forces.compression_m[2] > 0.0 ? 1 : 0) : (el.forces.contact_N[2] > 0.0 ? 1 : 0);
 }
 
-void RealtimeModel::seat_contacts() {
-  // A valve that reaches its seat stays on it (the projection takes its velocity: a plastic
-  // impact, reported as the impulse it is); one the seat no longer holds leaves it.
-  for (auto& el : elements_)
-    if (const int base = seat_base(el); base != el.base) set_base(el, base, true);
+void RealtimeModel::seat_contacts(double h) {
+  // Each velocity change at the seat is reported as the impulse it is (output()). The valve's
+  // modes carry the stem only up to the cut-off: its bounce is given by the restitution, not
+  // integrated.
+  for (auto& el : elements_) {
+    const int base = seat_base(el);
+    if (base == el.base) continue;
+    if (options_.seat_bounces && el.base == 0) {  // the valve reached its seat
+      const auto off = static_cast<std::size_t>(el.offset);
+      double probe[Element::kProbes];
+      el.model->measure(el.probes[0], x_.data() + off, v_.data() + off, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+      const double arrival = -probe[Element::kValveVel];
+      if (!(arrival > 0.0)) continue;  // through the seat, but already leaving it
+      // A bounce the step resolves (its flight against the spring's preload, 2 e v / a, at
+      // least a step long) gives the velocity back: the valve leaves the seat again. Slower
+      // arrivals are plastic, the valve stays on its seat (the seated base).
+      if (2.0 * el.seat_restitution * arrival / el.seat_deceleration_m_s2 >= h) {
+        const double change = (1.0 + el.seat_restitution) * arrival;
+        el.model->add_valve_impulse(v_.data() + off, change);
+        el.seat_impulse_m_s += change;
+        el.forces = el.model->coupling(x_.data() + off, v_.data() + off, el.u, el.u_dot, el.u_ddot, a_.data() + off,
+                                       stiffness_in_kicks_, el.forces);
+        continue;
+      }
+    }
+    set_base(el, base, true);
+  }
 }
 
 void RealtimeModel::update_films(double h) {
@@ -614,7 +643,7 @@ bool RealtimeModel::step(double h) {
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_pred_.data());
   const double check = kernels::closing_kick(n_, f.half_kick.data(), a_.data(), v_.data());
   update_films(h);
-  seat_contacts();
+  seat_contacts(h);
   ++steps_;
   if (!std::isfinite(check)) {
     // Where it started, as far as it can be told: an element's contact (its force, film,
@@ -667,6 +696,23 @@ bool RealtimeModel::step(double h) {
                       "the %s contact of %s interpenetrates by %.3g mm at t = %.6f s (steel contacts "
                       "compress by microns: check its stiffness, the lash and the lift table)",
                       kContact[j], el.name.c_str(), el.forces.compression_m[j] * 1e3, t_);
+        failure_ = msg;
+        return false;
+      }
+  // Valves lift by around a centimetre (10.7 mm here): a contact open by five times that is a
+  // valve train flying apart (at nine times this engine's rated speed the valve floated 83 mm
+  // with every force below 100 kN), reported rather than written out as a result.
+  constexpr double kApart_m = 50e-3;
+  for (const auto& el : elements_)
+    for (int j = 0; j < 3; ++j)
+      if (el.forces.compression_m[j] < -kApart_m) {
+        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
+        char msg[360];
+        std::snprintf(msg, sizeof msg,
+                      "the real-time model left the range of a valve train: %s %s contact open by %.0f mm at "
+                      "t = %.6f s, five times a valve's lift (the parts flying apart: an input far outside the "
+                      "engine's, such as its speed)",
+                      el.name.c_str(), kContact[j], -el.forces.compression_m[j] * 1e3, t_);
         failure_ = msg;
         return false;
       }

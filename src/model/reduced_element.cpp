@@ -178,6 +178,11 @@ double ReducedElement::valve_accel_from_coupling(const double* eta, const double
   return a;
 }
 
+void ReducedElement::add_valve_impulse(double* eta_dot, double delta_v_m_s) const {
+  const double j = delta_v_m_s / valve_row_.squaredNorm();
+  for (int i = 0; i < modes(); ++i) eta_dot[i] += valve_row_[i] * j;
+}
+
 ReducedElement::Projection ReducedElement::projection_to(const ReducedElement& to) const {
   const Eigen::MatrixXd phi_m = to.shapes_.transpose() * full_.mass().asDiagonal();  // Phi'^T M
   Projection p;

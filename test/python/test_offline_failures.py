@@ -12,8 +12,8 @@ def test_a_run_that_leaves_the_valve_trains_range_exits_2_naming_contact_element
     assert p.returncode == 2, p.stderr
     # Which contact goes first at ten times the engine's speed is the model's business; that it
     # is named, with its force and the time, is the message's.
-    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) force "
-                     r"[0-9.]+ N at t = [0-9.]+ s", p.stderr), p.stderr
+    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) "
+                     r"(force [0-9.]+ N|contact open by [0-9]+ mm) at t = [0-9.]+ s", p.stderr), p.stderr
     assert "nothing was written" in p.stderr
     assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())
 

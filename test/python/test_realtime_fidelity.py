@@ -1,19 +1,20 @@
 """The real-time model against the reference on the default engine at 700, 900 and 1100 r/min,
-In.2 alone and all eight elements, over the settled second revolution (issue 4's fidelity
-list; the natural frequencies and In.2 at 700 r/min in detail are test_realtime_model, the
-valve acceleration test_realtime_valve_acceleration.py). The issue's peak targets are not all
-met; the measured levels are held so that they cannot get worse unseen, and every number is
-printed (README, "Two models"): peak cam normal force (target 3 %, measured up to 8.6 % with
-eight elements), film RMS over the cycle (target 5 %: over the samples where both models
-report a film, measured within 4.2 % and asserted; over each model's own samples up to 6.5 %,
-Ex.3 at 700 r/min, set by a handful of thick-film samples where one model's contact carries a
-vanishing load and the other's none, held),
-peak bending deflection (target 5 %, measured up to 5.9 %), peak angular deviation (target 5 %,
-measured up to 4.6 %). With eight elements these peaks move by several points with the step
-(one sample of an impact), so they are held at 7-12 %.
-The same three signals over the whole cycle are asserted too: their RMS within 2 % and their
-correlation above 0.93 (measured within 1.8 % and at least 0.965): where a peak misses, it is a
-crest (the 1.3 kHz torsional ringing's phase at the angle's peak, an impact at the force's)."""
+In.2 alone and all eight elements, over the three settled revolutions after the first (issue 4's
+fidelity list; the natural frequencies and In.2 at 700 r/min in detail are test_realtime_model,
+the valve acceleration test_realtime_valve_acceleration.py). A peak is taken in each revolution
+and the three averaged: neither model repeats itself from one revolution to the next with eight
+elements (the valves' opening impacts and their bounces on the seat differ; the reference's own
+peak cam force of In.2 at 1100 r/min is 2275, 2087 and 2115 N in revolutions 2-4), so one
+revolution's peak is a draw from that scatter; the single-revolution figures are printed beside.
+The issue's peak targets are not all met; the measured levels are held so that they cannot get
+worse unseen, and every number is printed (README, "Two models"): peak cam normal force (target
+3 %), film RMS over the cycle (target 5 %: over the samples where both models report a film,
+asserted; over each model's own samples, where a handful of thick-film samples with one model's
+contact carrying a vanishing load and the other's none weigh several per cent, held), peak
+bending deflection (target 5 %), peak angular deviation (target 5 %).
+The same three signals over the cycles are asserted too: their RMS within 2 % and their
+correlation above 0.93: where a peak misses, it is a crest (the 1.3 kHz torsional ringing's
+phase at the angle's peak, an impact at the force's)."""
 import numpy as np
 import pytest
 
@@ -23,9 +24,13 @@ WAVEFORMS = ("normal_force_N", "deflection_normal_m", "angular_deviation_rad")
 CASES = [(("In.2",), 700), (("In.2",), 900), (("In.2",), 1100), ("all", 700), ("all", 900), ("all", 1100)]
 
 
+REVOLUTIONS = 4  # the first settles the start; the peaks are averaged over the other three
+
+
 def run(tmp_path, model, active, rpm):
     out = tmp_path / f"{model}_{rpm}_{len(active)}.csv"
-    args = ["simulate", CONFIG, "--model", model, "--cam-rpm", rpm, "--duration", 2 * 60 / rpm, "--out", out, "--quiet"]
+    args = ["simulate", CONFIG, "--model", model, "--cam-rpm", rpm, "--duration", REVOLUTIONS * 60 / rpm, "--out", out,
+            "--quiet"]
     if active != "all":
         args += ["--active", ",".join(active)]
     run_valvetrain(*args, check=True)
@@ -38,19 +43,24 @@ def run(tmp_path, model, active, rpm):
 @pytest.mark.parametrize("active,rpm", CASES)
 def test_realtime_against_reference(tmp_path, active, rpm):
     ref, rt = run(tmp_path, "reference", active, rpm), run(tmp_path, "realtime", active, rpm)
-    k = ref["time_s"] > ref["time_s"][-1] - 60 / rpm
+    period = 60 / rpm
+    t = ref["time_s"]
+    k = t > period
+    revolution = [(t > n * period) & (t <= (n + 1) * period) for n in range(1, REVOLUTIONS)]
     elements = sorted({h.rsplit(".", 1)[0] for h in ref if h.endswith(".normal_force_N")})
     worst = {"force": 0.0, "film": 0.0, "film_common": 0.0, "bending": 0.0, "angle": 0.0}
-    # Beside the issue's peaks, the waveforms over the cycle: RMS and correlation of the same
+    single = {"force": 0.0, "bending": 0.0, "angle": 0.0}  # the second revolution's peaks alone
+    spread = 0.0  # the reference's own peak cam force, largest over smallest revolution
+    # Beside the issue's peaks, the waveforms over the cycles: RMS and correlation of the same
     # three signals (a peak is one sample of an impact or of a ringing's crest; these are the
-    # whole cycle).
+    # whole cycles).
     waveform = {q: [0.0, 1.0] for q in WAVEFORMS}  # worst RMS difference, lowest correlation
     for e in elements:
         for q in WAVEFORMS:
             a, b = ref[f"{e}.{q}"][k], rt[f"{e}.{q}"][k]
             waveform[q][0] = max(waveform[q][0], abs(np.sqrt(np.mean(b ** 2) / np.mean(a ** 2)) - 1))
             waveform[q][1] = min(waveform[q][1], np.corrcoef(a, b)[0, 1])
-        peak = lambda d, q: np.nanmax(np.abs(d[f"{e}.{q}"][k]))  # noqa: E731
+        peaks = lambda d, q: [np.nanmax(np.abs(d[f"{e}.{q}"][m])) for m in revolution]  # noqa: E731
         rms = lambda d: np.sqrt(np.nanmean(d[f"{e}.film_thickness_m"][k] ** 2))  # noqa: E731
         # The film is reported only where the contact carries load: over the samples where
         # both models report one, the film is compared as such; over each model's own samples
@@ -59,22 +69,28 @@ def test_realtime_against_reference(tmp_path, active, rpm):
         fa, fb = ref[f"{e}.film_thickness_m"][k], rt[f"{e}.film_thickness_m"][k]
         both = ~np.isnan(fa) & ~np.isnan(fb)
         worst["film_common"] = max(worst["film_common"], abs(np.sqrt(np.mean(fb[both] ** 2) / np.mean(fa[both] ** 2)) - 1))
-        worst["force"] = max(worst["force"], abs(peak(rt, "normal_force_N") / peak(ref, "normal_force_N") - 1))
         worst["film"] = max(worst["film"], abs(rms(rt) / rms(ref) - 1))
-        worst["bending"] = max(worst["bending"], abs(peak(rt, "deflection_normal_m") / peak(ref, "deflection_normal_m") - 1))
-        worst["angle"] = max(worst["angle"], abs(peak(rt, "angular_deviation_rad") / peak(ref, "angular_deviation_rad") - 1))
+        for key, q in (("force", "normal_force_N"), ("bending", "deflection_normal_m"), ("angle", "angular_deviation_rad")):
+            pa, pb = peaks(ref, q), peaks(rt, q)
+            worst[key] = max(worst[key], abs(np.mean(pb) / np.mean(pa) - 1))
+            single[key] = max(single[key], abs(pb[0] / pa[0] - 1))
+        pa = peaks(ref, "normal_force_N")
+        spread = max(spread, max(pa) / min(pa) - 1)
     print(f"{len(elements)} element(s) at {rpm} r/min, worst over the elements: " +
           ", ".join(f"{q} {100 * v:.1f} %" for q, v in worst.items()))
+    print("  peaks of the second revolution alone: " + ", ".join(f"{q} {100 * v:.1f} %" for q, v in single.items()) +
+          f"; the reference's own peak cam force over its revolutions: {100 * spread:.1f} % apart at most")
     print("  over the cycle, worst over the elements: " +
           ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
-    # Measured: RMS within 1.8 % (In.2 at 1100 r/min, bending), r >= 0.965 (eight elements at 1100 r/min the lowest).
+    # Measured: RMS within 1.2 % (In.2 at 1100 r/min, bending), r >= 0.971 (eight elements at 1100 r/min the lowest).
     for q, (rms_difference, r) in waveform.items():
         assert rms_difference < 0.02 and r > 0.93, q
-    # Measured levels held (the peaks are single samples of the valve's opening impacts and of
-    # ringing crests: with eight elements at 1100 r/min the bending peak was 7.0 % off with plain
-    # Verlet at 25 us and 3.0 % at half of it, 5.9 % now; README, "Two models").
-    assert worst["force"] < 0.10 and worst["film"] < 0.07 and worst["angle"] < 0.12 and worst["bending"] < 0.10
+    # Measured levels held, the peaks averaged over three revolutions (measured, worst of the six
+    # cases: force 7.1 %, bending 5.0 %, both eight elements at 1100 r/min, where one revolution's
+    # force peak was 14.2 % off and the reference's own 9.0 % apart between its revolutions;
+    # angle 3.0 %; the film over each model's own samples 7.0 %, eight at 900 r/min; README, "Two models").
+    assert worst["force"] < 0.09 and worst["film"] < 0.08 and worst["angle"] < 0.06 and worst["bending"] < 0.07
     # The issue's 5 % on the film RMS, over the samples where both report a film (measured
-    # within 4.2 %; within 1.6-4.2 % for every step and window tried, where the RMS over each
-    # model's own samples went from 3.4 to 12.4 %).
+    # within 1.3 %; within 1.6-4.2 % over one revolution for every step and window tried, where
+    # the RMS over each model's own samples went from 3.4 to 12.4 %).
     assert worst["film_common"] < 0.05

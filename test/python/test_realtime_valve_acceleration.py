@@ -1,19 +1,23 @@
 """The real-time model's valve acceleration against the reference model's, both low-passed at
-the cut-off (4th-order Butterworth, zero phase, scipy), over the settled second revolution of
-In.2 alone at 700 r/min: the issue's measure (Pearson r >= 0.95, NRMSE <= 10 %) is NOT met
-over the whole cycle today; this test holds what is measured (r 0.82, NRMSE 0.59: README, "Two
-models") so that it cannot get worse unseen, and prints the numbers. Away from the seat's
+the cut-off (4th-order Butterworth, zero phase, scipy), over the last revolution of In.2 alone
+at 700 r/min (the fourth): the issue's measure (Pearson r >= 0.95, NRMSE <= 10 %) is NOT met
+over the whole cycle (r 0.89, NRMSE 0.47 with the seat's bounces, RealtimeModelOptions::
+seat_bounces; 0.82 and 0.59 with plastic seat impacts: README, "Two models"), and cannot be
+against one revolution of the reference: the reference agrees with its own previous revolution
+only to r 0.76, NRMSE 0.65 (the valve's bounces on its seat differ from one closing to the next;
+the same at rtol 1e-8). Asserted: the real-time model agrees with the reference at least as
+well as the reference with itself, and the measured levels are held. Away from the seat's
 events (the valve leaving and reaching its seat, and its bounces there, in the reference) the
 issue's measure holds (r 0.999, NRMSE 0.075 with the default matched-Verlet scheme at one 50 us
 step per sample; plain Verlet gave 0.098 at 25 us and 0.129 at 50 us, its dispersion of the
-spring's surge modes), and is asserted: the seat impacts (plastic in the real-time model) carry
-what the whole-cycle figure misses.
+spring's surge modes), and is asserted.
 
-The issue's spectral measure over the synchronous cycle (the two settled revolutions resampled
-by cam angle and averaged, their cam harmonics up to the cut-off): within 2 dB at the
-valve-train mode (the reference's largest harmonic from 600 to 850 Hz: measured +0.3 dB,
-asserted), but at only 85 of the 341 harmonics within 40 dB of the largest (the seat's impacts
-again: 1-3 kHz is 6 dB low in the median), held."""
+The issue's spectral measure over the synchronous cycle (the last two revolutions resampled by
+cam angle and averaged, their cam harmonics up to the cut-off, all but one of them within 40 dB
+of the largest): within 2 dB at the valve-train mode (the reference's largest harmonic from 600
+to 850 Hz, 677 Hz: measured +0.2 dB, asserted), and at 160 of the 341 harmonics (85 with plastic
+seat impacts), held. Which revolutions are averaged moves that count by tens: the reference's
+own cycle-to-cycle scatter."""
 import numpy as np
 import pytest
 
@@ -50,7 +54,12 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
     a, b = signal.sosfiltfilt(sos, ref)[last], signal.sosfiltfilt(sos, rt)[last]
     r, nrmse = agreement(a, b)
     print(f"In.2 700 r/min valve acceleration below 4 kHz: r {r:.3f}, NRMSE {nrmse:.3f} (issue: 0.95, 0.10)")
-    assert r > 0.80 and nrmse < 0.62
+    # The reference against its own previous revolution, resampled on the same cam angles.
+    previous = np.interp(angle[last] - 2 * np.pi, angle, signal.sosfiltfilt(sos, ref))
+    r_self, nrmse_self = agreement(a, previous)
+    print(f"  the reference against its previous revolution: r {r_self:.3f}, NRMSE {nrmse_self:.3f}")
+    assert r >= r_self and nrmse <= nrmse_self  # measured 0.888 against 0.763, 0.469 against 0.647
+    assert r > 0.86 and nrmse < 0.50  # measured 0.888, 0.469: held
 
     tl = t[last]
     off_seat = lift[last] > OFF_SEAT_M
@@ -72,7 +81,7 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
     counted = la > la.max() - 40
     within = counted & (np.abs(lb - la) <= 2)
     print(f"  cam harmonics to 4 kHz within 40 dB of the largest: {counted.sum()}, within 2 dB: {within.sum()}")
-    for lo, hi in ((0, 500), (500, 1000), (1000, 2000), (2000, 3000), (3000, 4000)):
+    for lo, hi in ((0, 500), (500, 1000), (1000, 3000), (3000, 4000)):
         band = counted & (harmonic_hz >= lo) & (harmonic_hz < hi)
         print(f"    {lo}-{hi} Hz: {band.sum()} harmonics, {np.sum(within & band)} within 2 dB, median "
               f"{np.median(lb[band] - la[band]):+.1f} dB")
@@ -80,8 +89,8 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
     peak = mode[np.argmax(la[mode])]
     print(f"  valve-train mode (the reference's largest harmonic from 600 to 850 Hz, {harmonic_hz[peak]:.0f} Hz): "
           f"{lb[peak] - la[peak]:+.2f} dB")
-    assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode (measured +0.3 dB)
-    assert within.sum() >= 75  # measured 85 of 341: held
+    assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode (measured +0.2 dB)
+    assert within.sum() >= 140  # measured 160 of 341: held
 
 
 def harmonic_levels_db(x, angle, revolutions=2, per_revolution=2048):

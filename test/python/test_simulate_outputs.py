@@ -207,8 +207,8 @@ def test_a_real_time_model_beyond_its_range_is_an_error_not_a_result(tmp_path):
     assert p.returncode == 2
     # The contact that goes first at nine times the rated speed is the model's business; that
     # the message names it with its force and the time is this test's.
-    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) force "
-                     r"[0-9.]+ N at t = [0-9.]+ s", p.stderr), p.stderr
+    assert re.search(r"left the range of a valve train: In\.2 (cam-tappet|rocker-valve|valve seat) "
+                     r"(force [0-9.]+ N|contact open by [0-9]+ mm) at t = [0-9.]+ s", p.stderr), p.stderr
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
@@ -222,6 +222,36 @@ def test_a_real_time_start_at_an_8_khz_cut_off_settles_and_runs(tmp_path):
     assert p.returncode == 0, p.stderr
     data = [l for l in out.read_text().splitlines() if not l.startswith("#")]
     assert len(data) == 1 + 201 and "In.1.normal_force_N" in data[0]
+
+
+def test_the_seat_impacts_bounce_by_default_and_are_plastic_on_request(tmp_path):
+    """--seat-impacts (realtime only): by default a closing valve bounces off its seat (the
+    restitution of the reference's valve, 0.49): the sample after its first arrival it leaves the
+    seat at 0.45 of its arrival speed (measured; the spring's preload decelerating it within the
+    step); plastic, it stays (0). Refused for the reference model and for an unknown kind."""
+    def rebound(*extra):
+        """The valve's velocity the sample after it first reaches its seat, over its arrival's."""
+        out = tmp_path / "run.csv"
+        p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 1100,
+                           "--duration", 0.06, "--out", out, "--quiet", *extra)
+        assert p.returncode == 0, p.stderr
+        lines = [l for l in out.read_text().splitlines() if not l.startswith("#")]
+        head = lines[0].split(",")
+        data = np.genfromtxt(lines[1:], delimiter=",")
+        column = lambda name: data[:, head.index(f"In.2.{name}")]  # noqa: E731
+        closing = np.flatnonzero(column("lift_kin_m") > 1e-3)[-1]  # the lobe's last millimetre
+        arrival = closing + np.flatnonzero(column("valve_disp_m")[closing:] <= 0.0)[0]
+        velocity = column("valve_vel_m_s")
+        return velocity[arrival] / -velocity[arrival - 1]
+    bounce, plastic = rebound(), rebound("--seat-impacts", "plastic")
+    print(f"valve velocity after its first arrival on the seat over its arrival's: bounce {bounce:+.2f}, plastic {plastic:+.2f}")
+    assert 0.3 < bounce < 0.6 and abs(plastic) < 0.1
+    p = run_valvetrain("simulate", CONFIG, "--model", "reference", "--cam-rpm", 700, "--duration", 0.001,
+                       "--seat-impacts", "plastic", "--out", tmp_path / "ref.csv")
+    assert p.returncode == 2 and "--seat-impacts: only with --model realtime" in p.stderr
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 700, "--duration", 0.001,
+                       "--seat-impacts", "elastic", "--out", tmp_path / "x.csv")
+    assert p.returncode == 2 and "expected bounce or plastic" in p.stderr
 
 
 def test_the_opening_window_sets_how_many_steps_a_run_takes(tmp_path):

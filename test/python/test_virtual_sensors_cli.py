@@ -39,7 +39,7 @@ def test_a_bad_sensors_file_exits_2_with_its_place(tmp_path):
 
 def test_the_bag_holds_each_channel_beside_its_raw_value_and_matches_an_independent_simulation(tmp_path):
     bag = tmp_path / "run.bag"
-    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.12,
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 700, "--duration", 0.12,
                        "--active", "In.2,Ex.2", "--sensors", SENSORS, "--out", bag, "--quiet")
     assert p.returncode == 0, p.stderr
     store = synthetic_bags.typestore()
@@ -60,7 +60,9 @@ def test_the_bag_holds_each_channel_beside_its_raw_value_and_matches_an_independ
     # The accelerometer: 8 kHz resonance, zeta 0.03, 5.1e-5 V per m/s^2, noise 0.2 mV, +-5 V.
     x = np.array(series["/valvetrain/sensors/valve_accel_in_2/raw"]["values"], dtype=float)
     y = np.array(series["/valvetrain/sensors/valve_accel_in_2"]["values"], dtype=float)
-    assert np.abs(y).max() < 5.0  # not clipped at this speed
+    # Not clipped at this speed (measured 3.3 V): from 900 r/min the valve's bounces on its seat
+    # ring the sensor's 8 kHz resonance past its +-5 V (the reference's seat impacts would too).
+    assert np.abs(y).max() < 5.0
     w, up = 2 * np.pi * 8000.0, 8
     xu = signal.resample_poly(x, up, 1)
     _, expected, _ = signal.lsim(([w * w], [1.0, 2 * 0.03 * w, w * w]), xu, np.arange(len(xu)) / (20000.0 * up))

@@ -93,6 +93,12 @@ struct RealtimeModelOptions {
   /// / 1100 r/min with a 0.3 ms window, at 1.19 steps per sample (eight elements, 1100 r/min;
   /// README, "Two models"). 0: whole steps throughout.
   double opening_window_s = 0.3e-3;
+  /// A valve reaching its seat bounces with the restitution of the reference element's valve
+  /// on its seat (seat_restitution.h; 0.49 on the default engine) while the bounce is at
+  /// least a step long, then stays on it; off: every arrival plastic. Measured on In.2 at
+  /// 700 r/min: the valve acceleration below the cut-off over the cycle r 0.89, NRMSE 0.47
+  /// against r 0.82, NRMSE 0.59 plastic (README, "Two models").
+  bool seat_bounces = true;
 };
 
 class RealtimeModel {
@@ -174,9 +180,10 @@ class RealtimeModel {
   void set_base(Element& el, int base, bool project);
   /// The base the seat's state of the last evaluation calls for (the quasi-static start).
   static int seat_base(const Element& el);
-  /// After a step: valves that reached their seat go to the seated base, valves the seat no
-  /// longer holds back to the open one (the state projected across).
-  void seat_contacts();
+  /// After a step of h: a valve that reached its seat bounces off it (seat_bounces) or, where
+  /// the bounce would be shorter than a step, goes to the seated base; one the seat no longer
+  /// holds goes back to the open base (the state projected across).
+  void seat_contacts(double h);
   /// The quasi-static state at t into x (the shaft/element alternation); returns the last
   /// iteration's largest shaft change (converged: below 1e-9).
   double static_state(double t, std::vector<double>& x);

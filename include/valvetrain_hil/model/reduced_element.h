@@ -146,6 +146,9 @@ class ReducedElement {
   double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
                                    bool with_own_stiffness, double u_ddot,
                                    const double* inverse_mass = nullptr) const;
+  /// The retained modes' share of an impulse on the valve (its lower mass, where the seat acts)
+  /// that changes the valve's velocity by delta_v: eta_dot += phi_v delta_v / |phi_v|^2.
+  void add_valve_impulse(double* eta_dot, double delta_v_m_s) const;
   using Probe = ReducedElementProbe;
   /// Displacement of one of the chain's DOFs (ValveTrainElement's order): the modal part plus
   /// the dropped modes' quasi-static response to the loads of the evaluation.
