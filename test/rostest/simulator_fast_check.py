@@ -65,14 +65,16 @@ class SimulatorFastTest(unittest.TestCase):
         for x, y in zip(out, out[1:]):
             self.assertEqual(y.first_sample_index, x.first_sample_index + len(x.samples))
         # 0.5 mV/g of a valve acceleration: volts where the model says m/s^2, below the sensor's
-        # 8 kHz resonance (which the seat impacts ring): compared over 1 ms means of both.
+        # 8 kHz resonance (which the seat impacts and bounces ring): compared over 5 ms means of
+        # both (over 1 ms means the ringing's decay still leaks in: 6.6e-5 with the valve's
+        # bounces on its seat, 5.65e-5 with plastic seat impacts).
         n = min(len(out), len(raw))
         vo = numpy.array([v for b in out[:n] for v in b.samples])
         vr = numpy.array([v for b in raw[:n] for v in b.samples])
-        mean = numpy.ones(20) / 20
+        mean = numpy.ones(100) / 100
         lo, lr = numpy.convolve(vo, mean, "valid"), numpy.convolve(vr, mean, "valid")
         ratio = numpy.sqrt(numpy.mean(lo ** 2) / numpy.mean(lr ** 2))
-        self.assertAlmostEqual(ratio, 5.1e-5, delta=1.0e-5)  # measured 5.65e-5
+        self.assertAlmostEqual(ratio, 5.1e-5, delta=1.0e-5)  # measured 5.49e-5 (simulate --sensors, 0.5 s)
         speed = self.snapshot["sensors/cam_speed_in_2"]
         self.assertEqual(speed[0].sample_rate, 1000.0)
 
