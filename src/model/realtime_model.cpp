@@ -99,6 +99,9 @@ void mtv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.
   kernels::matvec_transposed(static_cast<int>(a.rows()), static_cast<int>(a.cols()), a.data(), x, alpha, accumulate, y);
 }
 
+/// ReducedElement's contacts by index, for messages.
+constexpr const char* kContact[ReducedElement::kContacts] = {"cam-tappet", "rocker-valve", "valve seat"};
+
 void cutoff_check(int modes, double cutoff_hz, const char* what) {
   if (modes < 1)
     throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) + " Hz keeps no " + what + " mode");
@@ -675,7 +678,6 @@ bool RealtimeModel::step(double h) {
   for (const auto& el : elements_)
     for (int j = 0; j < 3; ++j)
       if (std::abs(el.forces.contact_N[j]) > kUnphysicalForce_N) {
-        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
         failure_ = "the real-time model left the range of a valve train: " + el.name + " " + kContact[j] +
                    " force " + std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
                    " s, over 100 kN (unstable, or an input far outside the engine's: its speed, its "
@@ -690,7 +692,6 @@ bool RealtimeModel::step(double h) {
   for (const auto& el : elements_)
     for (int j = 0; j < 3; ++j)
       if (el.forces.compression_m[j] > kInterpenetration_m && el.forces.contact_N[j] > 0.0) {
-        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
         char msg[320];
         std::snprintf(msg, sizeof msg,
                       "the %s contact of %s interpenetrates by %.3g mm at t = %.6f s (steel contacts "
@@ -706,7 +707,6 @@ bool RealtimeModel::step(double h) {
   for (const auto& el : elements_)
     for (int j = 0; j < 3; ++j)
       if (el.forces.compression_m[j] < -kApart_m) {
-        static const char* const kContact[] = {"cam-tappet", "rocker-valve", "valve seat"};
         char msg[360];
         std::snprintf(msg, sizeof msg,
                       "the real-time model left the range of a valve train: %s %s contact open by %.0f mm at "

@@ -2,8 +2,9 @@
 
 #include "valvetrain_hil/model/valve_train_element.h"
 
+#include <Eigen/Core>
+
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,7 +15,7 @@ double seat_restitution(const ValveOnSeat& v, double arrival_speed_m_s) {
     throw std::invalid_argument("seat_restitution: the valve's masses and the seat's stiffness must be positive");
   // State: lower and upper displacement (positive off the seat) and velocities; both arrive
   // together, the seat just touched.
-  using State = std::array<double, 4>;
+  using State = Eigen::Vector4d;
   const auto rate = [&](const State& s) -> State {
     const ContactForce seat = evaluate(v.seat, -s[0], -s[2]);
     const double stem = v.stem_stiffness_N_m * (s[1] - s[0]) + v.stem_damping_Ns_m * (s[3] - s[2]);
@@ -26,18 +27,14 @@ double seat_restitution(const ValveOnSeat& v, double arrival_speed_m_s) {
           ? 2 * M_PI / std::sqrt(v.stem_stiffness_N_m * (1 / v.lower_mass_kg + 1 / v.upper_mass_kg))
           : 0.0;
   const double dt = (stem_period > 0.0 ? std::min(period, stem_period) : period) / 400;
-  State s{0.0, 0.0, -arrival_speed_m_s, -arrival_speed_m_s};
+  State s(0.0, 0.0, -arrival_speed_m_s, -arrival_speed_m_s);
   double last_contact = 0.0;
   for (double t = 0.0; t < 50 * period + stem_period; t += dt) {
     const State k1 = rate(s);
-    State m;
-    for (int i = 0; i < 4; ++i) m[i] = s[i] + 0.5 * dt * k1[i];
-    const State k2 = rate(m);
-    for (int i = 0; i < 4; ++i) m[i] = s[i] + 0.5 * dt * k2[i];
-    const State k3 = rate(m);
-    for (int i = 0; i < 4; ++i) m[i] = s[i] + dt * k3[i];
-    const State k4 = rate(m);
-    for (int i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    const State k2 = rate(s + 0.5 * dt * k1);
+    const State k3 = rate(s + 0.5 * dt * k2);
+    const State k4 = rate(s + dt * k3);
+    s += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     if (evaluate(v.seat, -s[0], -s[2]).force_N > 0.0) last_contact = t;
     // Let go for good: off the seat and moving away a whole stem period after the last contact
     // (the lower mass can be pulled back onto it by the stem within one).
