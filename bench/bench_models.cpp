@@ -1,6 +1,7 @@
 // make bench, the two models side by side in one run (this machine is shared and noisy:
 // compare ratios): the default engine, all eight elements, 1100 r/min, samples at 20 kHz
-// filled as the node reads them (every sample, the shaft's node profile at the 1 kHz state rate). Writes the "models" object of bench/results.json
+// filled as the node reads them (every sample; the shaft's node profile and the elements' details at the 1 kHz
+// state rate). Writes the "models" object of bench/results.json
 // (models.realtime, models.reference) and the real-time model's cost against the number of
 // active elements.
 #include "valvetrain_hil/config/engine_loader.h"
@@ -35,7 +36,9 @@ Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const st
   Measured m;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 1; k <= n; ++k) {
-    s.want_shaft_nodes = k % 20 == 0;  // as the node reads them: the shaft profile at its 1 kHz state rate
+    // As the node reads them: the shaft's profile and the elements' details at its 1 kHz state
+    // rate (with no virtual sensor reading a detail), the rest at every sample.
+    s.want_shaft_nodes = s.want_element_details = k % 20 == 0;
     sim->sample_at(k / 20000.0, s);
     if (k <= 20)  // the first millisecond: what the error is measured over
       for (const auto& el : s.elements) m.normal_forces.push_back(el.normal_force_N);

@@ -245,6 +245,55 @@ TEST(RealtimeModel, AStepAllocatesNothing) {
   EXPECT_EQ(g_allocations, 0) << "allocations in 1000 samples with half steps after openings";
 }
 
+TEST(RealtimeModel, SamplesWithoutElementDetailsChangeNothingElse) {
+  // As the node reads them: the elements' details (probes, the shaft at the cams) at its 1 kHz
+  // state rate only. The run must be the one with every detail, to the bit: the contact's
+  // fields and the valve's acceleration at every sample, the details wherever they are wanted.
+  const auto e = engine();
+  RealtimeModel full(e, e.active_elements, SpeedProfile::constant(1100 * M_PI / 30));
+  RealtimeModel sparse(e, e.active_elements, SpeedProfile::constant(1100 * M_PI / 30));
+  Sample a, b;
+  b.want_element_details = false;
+  sparse.advance_to(5e-5);
+  sparse.output(b);  // sizes the sample: fields left as they were are the first sample's zeros
+  int compared = 0;
+  for (int k = 1; k <= 1200; ++k) {  // past two valve openings at 1100 r/min (In.1, Ex.2)
+    ASSERT_TRUE(full.advance_to(k * 5e-5)) << full.failure_reason();
+    ASSERT_TRUE(sparse.advance_to(k * 5e-5)) << sparse.failure_reason();
+    b.want_element_details = k % 20 == 0;
+    full.output(a);
+    sparse.output(b);
+    for (std::size_t i = 0; i < a.elements.size(); ++i) {
+      const ElementSample &x = a.elements[i], &y = b.elements[i];
+      ASSERT_EQ(x.normal_force_N, y.normal_force_N) << "sample " << k << " element " << i;
+      ASSERT_EQ(x.friction_force_N, y.friction_force_N);
+      ASSERT_EQ(x.cam_torque_Nm, y.cam_torque_Nm);
+      ASSERT_TRUE(x.film_thickness_m == y.film_thickness_m || (std::isnan(x.film_thickness_m) && std::isnan(y.film_thickness_m)));
+      ASSERT_EQ(x.seat_force_N, y.seat_force_N);
+      ASSERT_EQ(x.valve_accel_mps2, y.valve_accel_mps2) << "sample " << k << " element " << i;
+      if (!b.want_element_details) continue;
+      ++compared;
+      ASSERT_EQ(x.tappet_disp_m, y.tappet_disp_m) << "sample " << k << " element " << i;
+      ASSERT_EQ(x.pushrod_force_N, y.pushrod_force_N);
+      ASSERT_EQ(x.spring_force_N, y.spring_force_N);
+      ASSERT_EQ(x.valve_disp_m, y.valve_disp_m);
+      ASSERT_EQ(x.valve_vel_m_s, y.valve_vel_m_s);
+      ASSERT_EQ(x.deflection_normal_m, y.deflection_normal_m);
+      ASSERT_EQ(x.angular_deviation_rad, y.angular_deviation_rad);
+      ASSERT_EQ(x.bending_slope_rad, y.bending_slope_rad);
+    }
+    ASSERT_EQ(a.drive_torque_Nm, b.drive_torque_Nm);
+  }
+  EXPECT_EQ(compared, 60 * 8);
+  EXPECT_GT(full.steps_taken(), 1200);  // the openings' half steps were in it
+  // Without details the outputs are left as they were (not zeroed, not recomputed).
+  b.want_element_details = false;
+  const double kept = b.elements[0].pushrod_force_N;
+  ASSERT_TRUE(sparse.advance_to(1201 * 5e-5));
+  sparse.output(b);
+  EXPECT_EQ(b.elements[0].pushrod_force_N, kept);
+}
+
 TEST(RealtimeModel, NonFiniteStateIsReportedWithElementAndTime) {
   auto e = engine();
   e.valve_trains[2].spring.preload_N = NAN;  // bypasses validation on purpose

@@ -128,6 +128,47 @@ TEST(VirtualSensors, IdealIsTheModelValueExactly) {
   }
 }
 
+TEST(VirtualSensors, AQuantityReadsTheElementDetailsExactlyWhenItSaysSo) {
+  // The node fills the elements' details (model::Sample::want_element_details) at every sample
+  // only for sensors that read one: each quantity must move with a detail field if and only if
+  // reads_element_details says it does (else a sensor would read a value left from the last
+  // state-rate sample).
+  for (Quantity q : {Quantity::ValveAcceleration, Quantity::ValveDisplacement, Quantity::PushrodForce,
+                     Quantity::CamNormalForce, Quantity::CamAngularSpeed}) {
+    VirtualSensorParameters p = plain(SensorDynamics());
+    p.quantity = q;
+    VirtualSensor a(p, kFs, 0), b(p, kFs, 0);
+    model::Sample s;
+    s.elements.resize(1);
+    model::ElementSample& e = s.elements[0];
+    e.normal_force_N = 800.0;
+    e.valve_accel_mps2 = -120.0;
+    e.valve_disp_m = 4e-3;
+    e.pushrod_force_N = 700.0;
+    e.angular_deviation_rad = 1e-3;
+    model::Sample moved = s;
+    model::ElementSample& m = moved.elements[0];  // every detail field changed
+    m.tappet_disp_m += 1e-4;
+    m.pushrod_force_N += 10.0;
+    m.spring_force_N += 10.0;
+    m.valve_disp_m += 1e-4;
+    m.valve_vel_m_s += 0.1;
+    m.deflection_normal_m += 1e-5;
+    m.deflection_tangential_m += 1e-5;
+    m.angular_deviation_rad += 1e-4;
+    m.bending_slope_rad += 1e-4;
+    bool differs = false;
+    for (int k = 0; k < 3; ++k) {  // the angular speed is a difference of two samples
+      s.time_s = moved.time_s = k / kFs;
+      m.angular_deviation_rad += 1e-4;
+      VirtualSensor::Reading ra, rb;
+      ASSERT_TRUE(a.push(s, ra) && b.push(moved, rb));
+      differs = differs || ra.raw != rb.raw;
+    }
+    EXPECT_EQ(differs, reads_element_details(q)) << to_string(q);
+  }
+}
+
 TEST(VirtualSensors, NoiseHasItsLevelAndItsSeed) {
   VirtualSensorParameters p = plain(SensorDynamics());
   p.noise_rms = 0.05;

@@ -884,11 +884,13 @@ void RealtimeModel::output(Sample& out) {
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
   // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
   const bool nodes_wanted = out.want_shaft_nodes || !prescribed_drive_;  // a compliant drive's torque reads node 0
+  const bool details = out.want_element_details;
   const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
+    if (!nodes_wanted && !details) return;
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
     std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
     if (nodes_wanted) mv(p.nodes_out, s.output_in.data(), at_nodes);
-    mv(p.cams_out, s.output_in.data(), at_cams);
+    if (details) mv(p.cams_out, s.output_in.data(), at_cams);
   };
   part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data());
   part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data());
@@ -913,21 +915,14 @@ void RealtimeModel::output(Sample& out) {
     const ReducedElement& m = *el.model;
     const double* eta = x_.data() + el.offset;
     const double* eta_dot = v_.data() + el.offset;
-    double probe[Element::kProbes];
-    m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     o.lift_kin_m = el.cam_lift_m;
-    o.tappet_disp_m = probe[Element::kTappetDisp];
     o.normal_force_N = el.forces.contact_N[0];
     o.friction_force_N = el.lub.friction_force;
     o.cam_torque_Nm = el.lub.cam_torque;
     o.film_thickness_m = o.normal_force_N > kFilmReportLoadFloor_N ? el.film : NAN;
     o.entraining_velocity_m_s = el.lub.entraining_velocity_m_s;
     o.contact_offset_m = el.lub.contact_offset_m;
-    o.pushrod_force_N = probe[Element::kPushrodForce];
-    o.spring_force_N = el.spring_preload_N + probe[Element::kSpringForce];
     o.seat_force_N = el.forces.contact_N[2];
-    o.valve_disp_m = probe[Element::kValveDisp];
-    o.valve_vel_m_s = probe[Element::kValveVel];
     const double* inverse_mass =
         options_.scheme == RealtimeScheme::MatchedVerlet ? flows_[last_flows_].inverse_mass.data() + el.offset : nullptr;
     o.valve_accel_mps2 =
@@ -938,6 +933,14 @@ void RealtimeModel::output(Sample& out) {
     const double interval = std::isfinite(last_output_t_) && t_ > last_output_t_ ? t_ - last_output_t_ : step_;
     o.valve_accel_mps2 += el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
+    if (!details) continue;
+    double probe[Element::kProbes];
+    m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    o.tappet_disp_m = probe[Element::kTappetDisp];
+    o.pushrod_force_N = probe[Element::kPushrodForce];
+    o.spring_force_N = el.spring_preload_N + probe[Element::kSpringForce];
+    o.valve_disp_m = probe[Element::kValveDisp];
+    o.valve_vel_m_s = probe[Element::kValveVel];
     o.deflection_normal_m = el.cos_a * cy[el.cam] + el.sin_a * cz[el.cam];
     o.deflection_tangential_m = -el.sin_a * cy[el.cam] + el.cos_a * cz[el.cam];
     o.angular_deviation_rad = cphi[el.cam];

@@ -110,6 +110,7 @@ class SimulatorNode {
       throw std::runtime_error("~state_rate " + std::to_string(state_rate) + " Hz must divide ~sample_rate " +
                                std::to_string(o.sample_rate_hz) + " Hz");
     o.shaft_nodes_every = static_cast<int>(std::round(decimation));  // CamshaftState's samples only
+    o.element_details_every = o.shaft_nodes_every;  // ValveTrainState's, unless a sensor reads them (below)
     const double start_speed = pnh_.param("cam_speed_rad_s", 700.0 * M_PI / 30.0);
     const std::string model_name = pnh_.param<std::string>("model", "realtime");
     const runtime::ModelKind kind = runtime::model_from_name(model_name);
@@ -129,6 +130,15 @@ class SimulatorNode {
     speed_ = std::make_unique<runtime::SpeedArbiter>(start_speed);
     const std::string integrator = sim->integrator_name();
     prov_integrator_ = integrator;
+    // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): read before the loop starts,
+    // which fills the elements' details at every sample where a sensor reads one of them.
+    std::vector<sensors::VirtualSensorParameters> channels;
+    const std::string sensors_file = pnh_.param<std::string>("sensors_file", "");
+    if (!sensors_file.empty()) {
+      channels = config::load_sensors_file(sensors_file, sim->layout().element_names, o.sample_rate_hz);  // ConfigError: refused
+      for (const auto& c : channels)
+        if (sensors::reads_element_details(c.quantity)) o.element_details_every = 1;
+    }
     loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
     const auto& layout = loop_->layout();
 
@@ -139,8 +149,8 @@ class SimulatorNode {
     emitter_ = std::make_unique<TopicEmitter>(nh_, layout, queue, o.mode == runtime::RunMode::Fast);
     stream_ = std::make_unique<ros_glue::MessageStream>(layout, o.sample_rate_hz, static_cast<int>(std::round(decimation)));
     // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): each channel and its raw value.
-    if (const std::string file = pnh_.param<std::string>("sensors_file", ""); !file.empty()) {
-      const auto channels = config::load_sensors_file(file, layout.element_names, o.sample_rate_hz);  // ConfigError: refused
+    if (!sensors_file.empty()) {
+      const std::string& file = sensors_file;
       for (const auto& c : channels)
         if (c.on_can) can_options_.can_sensors.push_back(c);  // also on the bus (vt_sensor_*)
       sensors_ = std::make_unique<ros_glue::SensorStream>(channels, layout, o.sample_rate_hz, state_rate);

@@ -288,7 +288,9 @@ bool PacedSimulation::produce(std::uint64_t index) {
   StampedSample* slot = ring_->producer_slot();
   const bool dropped = slot == nullptr;
   if (dropped) slot = &scratch_;
-  slot->sample.want_shaft_nodes = index % static_cast<std::uint64_t>(std::max(1, options_.shaft_nodes_every)) == 0;
+  const auto every = [index](int n) { return index % static_cast<std::uint64_t>(std::max(1, n)) == 0; };
+  slot->sample.want_shaft_nodes = every(options_.shaft_nodes_every);
+  slot->sample.want_element_details = every(options_.element_details_every);
   try {
     sim_->sample_at(static_cast<double>(index) / options_.sample_rate_hz, slot->sample);
   } catch (const std::exception& e) {

@@ -34,6 +34,17 @@ const char* unit_of(Quantity q) {
   return "?";
 }
 
+bool reads_element_details(Quantity q) {
+  switch (q) {
+    case Quantity::ValveAcceleration:
+    case Quantity::CamNormalForce: return false;
+    case Quantity::ValveDisplacement:
+    case Quantity::PushrodForce:
+    case Quantity::CamAngularSpeed: return true;  // the twist at the cam
+  }
+  return true;
+}
+
 VirtualSensor::VirtualSensor(VirtualSensorParameters p, double sample_rate_hz, int element_index)
     : p_(std::move(p)), fs_(sample_rate_hz), element_(element_index), filter_(p_.dynamics, sample_rate_hz),
       rng_(p_.seed), noise_(0.0, 1.0) {

@@ -51,6 +51,9 @@ struct PacedOptions {
   /// The shaft's node profile (CamshaftState) on every n-th sample only; the node sets its
   /// state-rate decimation (the other samples' node vectors are not filled).
   int shaft_nodes_every = 1;
+  /// The elements' details (Sample::want_element_details) on every n-th sample only; the node
+  /// sets its state-rate decimation, or 1 where a virtual sensor reads one of them.
+  int element_details_every = 1;
   OverloadPolicy overload;
   RealtimeSetupRequest realtime;
 };

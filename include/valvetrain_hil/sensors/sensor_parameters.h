@@ -19,6 +19,9 @@ enum class Quantity : std::uint8_t {
 };
 const char* to_string(Quantity q);
 const char* unit_of(Quantity q);
+/// Whether q is read from a sample's element details (model::Sample::want_element_details):
+/// a sensor measuring it needs them at every sample.
+bool reads_element_details(Quantity q);
 
 /// The sensor's own dynamics from its input (the model quantity) to its output.
 struct SensorDynamics {
