@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -79,7 +80,13 @@ int main(int argc, char** argv) {
                      {"shaft_node_profile_hz", 1000}};
   std::printf("%-10s %10s %10s %12s %14s\n", "model", "simulated", "RTF", "steps/s", "RHS evals/s");
   std::fflush(stdout);
-  const Measured rt = run(runtime::ModelKind::Realtime, engine, all_elements, 1.0);
+  // The real-time model five times over: on this shared machine one run's RTF has swung between
+  // 6.7 and 12.4 for the same binary minutes apart (measured); the median is what is reported
+  // and held against the bar, every run beside it.
+  std::vector<Measured> rt_runs;
+  for (int r = 0; r < 5; ++r) rt_runs.push_back(run(runtime::ModelKind::Realtime, engine, all_elements, 1.0));
+  std::sort(rt_runs.begin(), rt_runs.end(), [](const Measured& a, const Measured& b) { return a.wall_s > b.wall_s; });
+  const Measured& rt = rt_runs[rt_runs.size() / 2];
   const Measured ref = run(runtime::ModelKind::Reference, engine, all_elements, 0.01);
   // The set-up a first user would write: dense matrix, difference-quotient Jacobian, same
   // tolerance (a millisecond: it runs at about 1/25000 of real time).
@@ -108,9 +115,13 @@ int main(int argc, char** argv) {
   out["reference"]["integrator"] = "cvode-bdf";
   out["reference"]["relative_tolerance"] = 1e-6;
   out["realtime_over_reference"] = (rt.simulated_s / rt.wall_s) / (ref.simulated_s / ref.wall_s);
+  nlohmann::json runs = nlohmann::json::array();
+  for (const Measured& m : rt_runs) runs.push_back(m.simulated_s / m.wall_s);
+  out["realtime"]["real_time_factor_runs"] = runs;  // slowest first; real_time_factor is the median
   const double bar = 20.0;
-  std::printf("real-time model: RTF %.1f (bar %.0f: %s), %.0fx the reference set-up\n", rt.simulated_s / rt.wall_s,
-              bar, rt.simulated_s / rt.wall_s >= bar ? "met" : "NOT met", out["realtime_over_reference"].get<double>());
+  std::printf("real-time model: RTF %.1f, the median of %zu runs (%.1f to %.1f; bar %.0f: %s), %.0fx the reference set-up\n",
+              rt.simulated_s / rt.wall_s, rt_runs.size(), runs.front().get<double>(), runs.back().get<double>(), bar,
+              rt.simulated_s / rt.wall_s >= bar ? "met" : "NOT met", out["realtime_over_reference"].get<double>());
 
   // Cost against the number of active elements.
   std::printf("real-time model against active elements:\n");
