@@ -58,7 +58,10 @@ int main(int argc, char** argv) {
     model::Sample s;
     const auto t0 = std::chrono::steady_clock::now();
     const double duration = 0.25;
-    for (int k = 1; k <= static_cast<int>(duration * rate); ++k) all->sample_at(k / rate, s);
+    for (int k = 1; k <= static_cast<int>(duration * rate); ++k) {
+      s.want_shaft_nodes = s.want_element_details = k % 20 == 0;  // as bench_models: as the node reads them
+      all->sample_at(k / rate, s);
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%10.0f %8d %12.2f %12.2f %14.4f\n", fc, probe.retained().coordinates, probe.step_s() * 1e6,
                 duration / wall, err);
