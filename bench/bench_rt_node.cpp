@@ -32,6 +32,8 @@ class TrivialSimulation : public runtime::Simulation {
 nlohmann::json run(std::unique_ptr<runtime::Simulation> sim, double seconds, const char* name) {
   runtime::SpeedArbiter speed(1100 * M_PI / 30);
   runtime::PacedOptions o;
+  // As the node sets them at its default 1 kHz state rate without virtual sensors.
+  o.shaft_nodes_every = o.element_details_every = 20;
   runtime::PacedSimulation loop(std::move(sim), speed, o);
   std::atomic<bool> draining{true};
   std::thread consumer([&] {
