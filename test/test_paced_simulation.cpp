@@ -182,6 +182,41 @@ TEST(PacedSimulation, FastModeDeliversEverySampleInOrder) {
   EXPECT_EQ(st.solver_errors, 0u);
 }
 
+TEST(PacedSimulation, SamplesAskForTheDetailsTheOptionsName) {
+  // The node's choice: the shaft's nodes and the elements' details at its state rate, one
+  // element's details at every sample (a sensor there); each sample says so to the model.
+  PacedOptions o;
+  o.mode = RunMode::Fast;
+  o.ring_seconds = 0.005;
+  o.shaft_nodes_every = 20;
+  o.element_details_every = 10;
+  o.element_details_always = {0, 1};
+  SpeedArbiter speed(700 * M_PI / 30);
+  PacedSimulation loop(realtime_model({"In.2", "Ex.2"}, 700 * M_PI / 30), speed, o);
+  loop.start();
+  std::uint64_t read = 0;
+  int wrong = 0;
+  double last_pushrod_ex2 = NAN;
+  int ex2_changes = 0;
+  while (read < 400) {
+    while (const StampedSample* st = loop.ring().consumer_slot()) {
+      const model::Sample& s = st->sample;
+      if (s.want_shaft_nodes != (st->index % 20 == 0) || s.want_element_details != (st->index % 10 == 0) ||
+          s.element_details_always != std::vector<char>{0, 1})
+        ++wrong;
+      // Ex.2's details are filled at every sample: its pushrod force moves from one to the next.
+      if (!s.elements.empty() && s.elements[1].pushrod_force_N != last_pushrod_ex2) ++ex2_changes;
+      if (!s.elements.empty()) last_pushrod_ex2 = s.elements[1].pushrod_force_N;
+      loop.ring().pop();
+      ++read;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  loop.stop();
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(ex2_changes, 300);  // of 400 (at rest on its base circle it may hold a sample or two)
+}
+
 TEST(PacedSimulation, RealtimeModeKeepsPaceFollowsTheSpeedAndAllocatesNothing) {
   if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "the sanitizer owns malloc: nothing to count";
   PacedOptions o;

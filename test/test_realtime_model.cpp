@@ -247,13 +247,15 @@ TEST(RealtimeModel, AStepAllocatesNothing) {
 
 TEST(RealtimeModel, SamplesWithoutElementDetailsChangeNothingElse) {
   // As the node reads them: the elements' details (probes, the shaft at the cams) at its 1 kHz
-  // state rate only. The run must be the one with every detail, to the bit: the contact's
+  // state rate only, one element's at every sample. The run must be the one with every detail, to the bit: the contact's
   // fields and the valve's acceleration at every sample, the details wherever they are wanted.
   const auto e = engine();
   RealtimeModel full(e, e.active_elements, SpeedProfile::constant(1100 * M_PI / 30));
   RealtimeModel sparse(e, e.active_elements, SpeedProfile::constant(1100 * M_PI / 30));
   Sample a, b;
   b.want_element_details = false;
+  b.element_details_always.assign(e.active_elements.size(), 0);
+  b.element_details_always[2] = 1;  // as for a sensor on one element's pushrod: its details at every sample
   sparse.advance_to(5e-5);
   sparse.output(b);  // sizes the sample: fields left as they were are the first sample's zeros
   int compared = 0;
@@ -271,7 +273,7 @@ TEST(RealtimeModel, SamplesWithoutElementDetailsChangeNothingElse) {
       ASSERT_TRUE(x.film_thickness_m == y.film_thickness_m || (std::isnan(x.film_thickness_m) && std::isnan(y.film_thickness_m)));
       ASSERT_EQ(x.seat_force_N, y.seat_force_N);
       ASSERT_EQ(x.valve_accel_mps2, y.valve_accel_mps2) << "sample " << k << " element " << i;
-      if (!b.want_element_details) continue;
+      if (!b.want_element_details && i != 2) continue;
       ++compared;
       ASSERT_EQ(x.tappet_disp_m, y.tappet_disp_m) << "sample " << k << " element " << i;
       ASSERT_EQ(x.pushrod_force_N, y.pushrod_force_N);
@@ -284,7 +286,7 @@ TEST(RealtimeModel, SamplesWithoutElementDetailsChangeNothingElse) {
     }
     ASSERT_EQ(a.drive_torque_Nm, b.drive_torque_Nm);
   }
-  EXPECT_EQ(compared, 60 * 8);
+  EXPECT_EQ(compared, 60 * 8 + (1200 - 60));
   EXPECT_GT(full.steps_taken(), 1200);  // the openings' half steps were in it
   // Without details the outputs are left as they were (not zeroed, not recomputed).
   b.want_element_details = false;

@@ -884,7 +884,10 @@ void RealtimeModel::output(Sample& out) {
   out.node_angular_deviation_rad.resize(static_cast<std::size_t>(nodes));
   // [modal coordinates; cam loads] of a part, then its nodes' and cams' outputs in one product each.
   const bool nodes_wanted = out.want_shaft_nodes || !prescribed_drive_;  // a compliant drive's torque reads node 0
-  const bool details = out.want_element_details;
+  const auto& always = out.element_details_always;
+  const auto element_details = [&](std::size_t i) { return out.want_element_details || (i < always.size() && always[i]); };
+  bool details = out.want_element_details;  // the shaft at the cams: for any element that wants its details
+  for (std::size_t i = 0; i < always.size() && !details; ++i) details = always[i];
   const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
     if (!nodes_wanted && !details) return;
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
@@ -933,7 +936,7 @@ void RealtimeModel::output(Sample& out) {
     const double interval = std::isfinite(last_output_t_) && t_ > last_output_t_ ? t_ - last_output_t_ : step_;
     o.valve_accel_mps2 += el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
-    if (!details) continue;
+    if (!element_details(i)) continue;
     double probe[Element::kProbes];
     m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     o.tappet_disp_m = probe[Element::kTappetDisp];

@@ -110,7 +110,7 @@ class SimulatorNode {
       throw std::runtime_error("~state_rate " + std::to_string(state_rate) + " Hz must divide ~sample_rate " +
                                std::to_string(o.sample_rate_hz) + " Hz");
     o.shaft_nodes_every = static_cast<int>(std::round(decimation));  // CamshaftState's samples only
-    o.element_details_every = o.shaft_nodes_every;  // ValveTrainState's, unless a sensor reads them (below)
+    o.element_details_every = o.shaft_nodes_every;  // ValveTrainState's (and a sensor's element: below)
     const double start_speed = pnh_.param("cam_speed_rad_s", 700.0 * M_PI / 30.0);
     const std::string model_name = pnh_.param<std::string>("model", "realtime");
     const runtime::ModelKind kind = runtime::model_from_name(model_name);
@@ -131,13 +131,21 @@ class SimulatorNode {
     const std::string integrator = sim->integrator_name();
     prov_integrator_ = integrator;
     // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): read before the loop starts,
-    // which fills the elements' details at every sample where a sensor reads one of them.
+    // which fills an element's details at every sample where a sensor reads one of them there.
     std::vector<sensors::VirtualSensorParameters> channels;
     const std::string sensors_file = pnh_.param<std::string>("sensors_file", "");
     if (!sensors_file.empty()) {
-      channels = config::load_sensors_file(sensors_file, sim->layout().element_names, o.sample_rate_hz);  // ConfigError: refused
-      for (const auto& c : channels)
-        if (sensors::reads_element_details(c.quantity)) o.element_details_every = 1;
+      const auto& names = sim->layout().element_names;
+      channels = config::load_sensors_file(sensors_file, names, o.sample_rate_hz);  // ConfigError: refused
+      o.element_details_always.assign(names.size(), 0);
+      for (const auto& c : channels) {
+        if (!sensors::reads_element_details(c.quantity)) continue;
+        const auto at = std::find(names.begin(), names.end(), c.element);
+        if (at == names.end())  // no element named: every one's details, to be safe
+          o.element_details_always.assign(names.size(), 1);
+        else
+          o.element_details_always[static_cast<std::size_t>(at - names.begin())] = 1;
+      }
     }
     loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
     const auto& layout = loop_->layout();

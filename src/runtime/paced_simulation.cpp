@@ -56,7 +56,9 @@ PacedSimulation::PacedSimulation(std::unique_ptr<Simulation> sim, SpeedArbiter& 
   if (!(o.speed_ramp_rad_s2 > 0.0)) throw std::invalid_argument("speed ramp must be > 0 rad/s^2");
   samples_per_tick_ = static_cast<int>(std::lround(ratio));
   period_s_ = 1.0 / o.loop_rate_hz;
-  // The first sample sizes every slot: later samples fill them in place.
+  // The first sample sizes every slot: later samples fill them in place (sample 0 is every
+  // n-th: everything in it).
+  scratch_.sample.element_details_always = o.element_details_always;
   sim_->sample_at(0.0, scratch_.sample);
   const auto capacity = static_cast<std::size_t>(std::max(2.0, std::ceil(o.ring_seconds * o.sample_rate_hz)));
   ring_ = std::make_unique<SpscRing<StampedSample>>(capacity, scratch_);

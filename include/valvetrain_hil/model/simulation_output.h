@@ -53,6 +53,10 @@ struct Sample {
   /// contact's fields (forces, torque, film), the valve's acceleration and the drive's are
   /// always filled.
   bool want_element_details = true;
+  /// Set by the caller: per element (layout order), its details wanted at every sample, also
+  /// where want_element_details is false (a virtual sensor reads one of them at that element);
+  /// empty: none.
+  std::vector<char> element_details_always;
 };
 
 /// Names and geometry that stay fixed for a run.

@@ -52,8 +52,11 @@ struct PacedOptions {
   /// state-rate decimation (the other samples' node vectors are not filled).
   int shaft_nodes_every = 1;
   /// The elements' details (Sample::want_element_details) on every n-th sample only; the node
-  /// sets its state-rate decimation, or 1 where a virtual sensor reads one of them.
+  /// sets its state-rate decimation.
   int element_details_every = 1;
+  /// Per element (layout order): its details at every sample all the same (a virtual sensor
+  /// reads one there; Sample::element_details_always). Empty: none.
+  std::vector<char> element_details_always;
   OverloadPolicy overload;
   RealtimeSetupRequest realtime;
 };
