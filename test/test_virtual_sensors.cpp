@@ -169,6 +169,26 @@ TEST(VirtualSensors, AQuantityReadsTheElementDetailsExactlyWhenItSaysSo) {
   }
 }
 
+TEST(VirtualSensors, TheElementsReadInDetailAreTheDetailChannelsOwn) {
+  const auto channel = [](Quantity q, const char* element) {
+    VirtualSensorParameters p = plain(SensorDynamics());
+    p.quantity = q;
+    p.element = element;
+    return p;
+  };
+  const std::vector<std::string> layout = {"In.1", "Ex.1", "In.2"};
+  EXPECT_EQ(elements_read_in_detail({channel(Quantity::PushrodForce, "In.2"), channel(Quantity::ValveAcceleration, "In.1"),
+                                     channel(Quantity::CamNormalForce, "In.1")},
+                                    layout),
+            (std::vector<char>{0, 0, 1}));
+  EXPECT_EQ(elements_read_in_detail({channel(Quantity::CamAngularSpeed, "Ex.1"), channel(Quantity::ValveDisplacement, "Ex.1")},
+                                    layout),
+            (std::vector<char>{0, 1, 0}));
+  EXPECT_EQ(elements_read_in_detail({channel(Quantity::ValveAcceleration, "Ex.1")}, layout), (std::vector<char>{0, 0, 0}));
+  // A detail channel whose element the layout does not have: every element, rather than none.
+  EXPECT_EQ(elements_read_in_detail({channel(Quantity::PushrodForce, "")}, layout), (std::vector<char>{1, 1, 1}));
+}
+
 TEST(VirtualSensors, NoiseHasItsLevelAndItsSeed) {
   VirtualSensorParameters p = plain(SensorDynamics());
   p.noise_rms = 0.05;

@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <limits>
 #include <optional>
 #include <cstdio>
 #include <ctime>
@@ -160,6 +161,10 @@ int run_run(const std::vector<std::string>& argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--mode: ") + e.what());
   }
+  // What the bus and the log read: no frame reads the shaft's nodes or the elements' details
+  // (Sample::want_element_details) but a sensor's on its element; a CSV log every detail.
+  if (!args.has("--csv")) o.shaft_nodes_every = o.element_details_every = std::numeric_limits<int>::max();
+  o.element_details_always = sensors::elements_read_in_detail(bridge_options.can_sensors, active);
   o.overload.max_backlog_s = args.number("--max-backlog-ms", 0.0).value_or(1e3 * o.overload.max_backlog_s) * 1e-3;
   o.overload.max_consecutive_misses = static_cast<int>(
       args.number("--max-consecutive-misses", 0.5).value_or(o.overload.max_consecutive_misses));

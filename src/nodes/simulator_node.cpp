@@ -137,15 +137,7 @@ class SimulatorNode {
     if (!sensors_file.empty()) {
       const auto& names = sim->layout().element_names;
       channels = config::load_sensors_file(sensors_file, names, o.sample_rate_hz);  // ConfigError: refused
-      o.element_details_always.assign(names.size(), 0);
-      for (const auto& c : channels) {
-        if (!sensors::reads_element_details(c.quantity)) continue;
-        const auto at = std::find(names.begin(), names.end(), c.element);
-        if (at == names.end())  // no element named: every one's details, to be safe
-          o.element_details_always.assign(names.size(), 1);
-        else
-          o.element_details_always[static_cast<std::size_t>(at - names.begin())] = 1;
-      }
+      o.element_details_always = sensors::elements_read_in_detail(channels, names);
     }
     loop_ = std::make_unique<runtime::PacedSimulation>(std::move(sim), *speed_, o);
     const auto& layout = loop_->layout();

@@ -45,6 +45,18 @@ bool reads_element_details(Quantity q) {
   return true;
 }
 
+std::vector<char> elements_read_in_detail(const std::vector<VirtualSensorParameters>& channels,
+                                          const std::vector<std::string>& elements) {
+  std::vector<char> wanted(elements.size(), 0);
+  for (const auto& c : channels) {
+    if (!reads_element_details(c.quantity)) continue;
+    const auto at = std::find(elements.begin(), elements.end(), c.element);
+    if (at == elements.end()) return std::vector<char>(elements.size(), 1);  // to be safe
+    wanted[static_cast<std::size_t>(at - elements.begin())] = 1;
+  }
+  return wanted;
+}
+
 VirtualSensor::VirtualSensor(VirtualSensorParameters p, double sample_rate_hz, int element_index)
     : p_(std::move(p)), fs_(sample_rate_hz), element_(element_index), filter_(p_.dynamics, sample_rate_hz),
       rng_(p_.seed), noise_(0.0, 1.0) {

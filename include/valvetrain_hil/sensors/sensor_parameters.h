@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace valvetrain_hil::sensors {
 
@@ -55,5 +56,12 @@ struct VirtualSensorParameters {
   /// most 4; FD only): 15 float samples in its unit per frame.
   bool on_can = false;
 };
+
+/// Per element of `elements` (a run's layout order): whether one of `channels` reads its details
+/// at every sample (model::Sample::element_details_always); a channel without an element known
+/// there marks every element.
+std::vector<char> elements_read_in_detail(const std::vector<VirtualSensorParameters>& channels,
+                                          const std::vector<std::string>& elements);
+
 
 }  // namespace valvetrain_hil::sensors
