@@ -63,5 +63,4 @@ struct VirtualSensorParameters {
 std::vector<char> elements_read_in_detail(const std::vector<VirtualSensorParameters>& channels,
                                           const std::vector<std::string>& elements);
 
-
 }  // namespace valvetrain_hil::sensors
