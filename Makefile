@@ -118,6 +118,10 @@ bench: build
 	@mkdir -p bench
 	@echo "the two models side by side (default engine, eight elements, 1100 r/min):"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_models config/engine_4cyl_diesel.yaml bench/results.json
+	@valgrind --tool=callgrind --callgrind-out-file=$(BUILD)/bench_callgrind.out '--toggle-collect=*callgrind_sample_loop*' \
+	  $(BUILD)/devel/lib/valvetrain_hil/bench_models --callgrind-loop config/engine_4cyl_diesel.yaml 1000 > $(BUILD)/bench_callgrind.log 2>&1 \
+	  || { echo "callgrind failed: $(BUILD)/bench_callgrind.log"; exit 1; }
+	@/usr/bin/python3 scripts/callgrind_per_sample.py $(BUILD)/bench_callgrind.out 1000 bench/results.json
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reference config/engine_4cyl_diesel.yaml bench/results.json 0.01
 	@echo "reduced element alone against the reference, In.2 at 700 r/min, rigid shaft, RK4:"
 	@$(BUILD)/devel/lib/valvetrain_hil/bench_reduced_element config/engine_4cyl_diesel.yaml

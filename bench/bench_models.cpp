@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <vector>
 
@@ -69,7 +70,24 @@ nlohmann::json to_json(const Measured& m) {
 }
 }  // namespace
 
+/// The samples callgrind counts (make bench: --toggle-collect on this function's name): the
+/// same scenario and the same fill as run()'s, without the set-up.
+[[gnu::noinline]] void callgrind_sample_loop(runtime::Simulation& sim, int samples) {
+  model::Sample s;
+  for (int k = 1; k <= samples; ++k) {
+    s.want_shaft_nodes = s.want_element_details = k % 20 == 0;
+    sim.sample_at(k / 20000.0, s);
+  }
+}
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--callgrind-loop") {  // make bench runs this under callgrind
+    const auto engine = config::load_engine_file(argc > 2 ? argv[2] : "config/engine_4cyl_diesel.yaml").engine;
+    auto sim = runtime::make_simulation(runtime::ModelKind::Realtime, engine, engine.active_elements,
+                                        model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0), solver::Settings());
+    callgrind_sample_loop(*sim, argc > 3 ? std::atoi(argv[3]) : 1000);
+    return 0;
+  }
   const std::string config = argc > 1 ? argv[1] : "config/engine_4cyl_diesel.yaml";
   const std::string results = argc > 2 ? argv[2] : "bench/results.json";
   const auto engine = config::load_engine_file(config).engine;
