@@ -193,11 +193,16 @@ def test_cycle_times_counters_and_crcs_on_the_bus(vm):
         frames = ours(vm, "traffic.candump", frame_id)
         stamps = np.array([f[0] for f in frames])
         cycle = db.get_message_by_frame_id(frame_id).cycle_time / 1000.0
+        # In model time the cadence is exact: no more frames than the run's model time makes
+        # (the cam states' model times, below, one by one; the counts from below: test_every_signal).
+        assert len(frames) <= c["model_time"] / cycle + 2, hex(frame_id)
         # On the VM's wall clock the frames come at the cycle time stretched by however far the
-        # emulated CPU falls behind (their model times, below, are exact): the mean interval
-        # lies between the cycle time and that stretch (15 % allowed for the uneven pace).
+        # emulated CPU falls behind, at most (15 % allowed for the uneven pace); and where a tick
+        # ran late the loop catches up at up to twice the pace (PacedOptions::max_catch_up): a
+        # start that lagged and then caught up within the 3 s run measured 0.93 of the cycle on
+        # the 100 ms status frame, so the floor is half the cycle, not the cycle.
         mean_interval = (stamps[-1] - stamps[0]) / (len(stamps) - 1)
-        assert 0.95 * cycle <= mean_interval <= 1.15 * cycle * c["wall"] / c["model_time"], hex(frame_id)
+        assert 0.5 * cycle <= mean_interval <= 1.15 * cycle * c["wall"] / c["model_time"], hex(frame_id)
         if frame_id in DATA_IDS:
             msg = db.get_message_by_frame_id(frame_id)
             last = None
