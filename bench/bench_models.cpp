@@ -29,6 +29,13 @@ struct Measured {
   std::vector<double> normal_forces;  ///< every element's, every sample (for the error)
 };
 
+/// Sample k of the 20 kHz grid as the node reads it: the shaft's profile and the elements'
+/// details at its 1 kHz state rate (no virtual sensor reading a detail), the rest every sample.
+void sample_as_the_node(runtime::Simulation& sim, int k, model::Sample& s) {
+  s.want_shaft_nodes = s.want_element_details = k % 20 == 0;
+  sim.sample_at(k / 20000.0, s);
+}
+
 Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const std::vector<std::string>& active,
              double duration, solver::Settings settings = solver::Settings()) {
   const auto speed = model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0);
@@ -38,10 +45,7 @@ Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const st
   Measured m;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 1; k <= n; ++k) {
-    // As the node reads them: the shaft's profile and the elements' details at its 1 kHz state
-    // rate (with no virtual sensor reading a detail), the rest at every sample.
-    s.want_shaft_nodes = s.want_element_details = k % 20 == 0;
-    sim->sample_at(k / 20000.0, s);
+    sample_as_the_node(*sim, k, s);
     if (k <= 20)  // the first millisecond: what the error is measured over
       for (const auto& el : s.elements) m.normal_forces.push_back(el.normal_force_N);
   }
@@ -74,10 +78,7 @@ nlohmann::json to_json(const Measured& m) {
 /// same scenario and the same fill as run()'s, without the set-up.
 [[gnu::noinline]] void callgrind_sample_loop(runtime::Simulation& sim, int samples) {
   model::Sample s;
-  for (int k = 1; k <= samples; ++k) {
-    s.want_shaft_nodes = s.want_element_details = k % 20 == 0;
-    sim.sample_at(k / 20000.0, s);
-  }
+  for (int k = 1; k <= samples; ++k) sample_as_the_node(sim, k, s);
 }
 
 int main(int argc, char** argv) {

@@ -150,7 +150,6 @@ class SimulatorNode {
     stream_ = std::make_unique<ros_glue::MessageStream>(layout, o.sample_rate_hz, static_cast<int>(std::round(decimation)));
     // Virtual sensors (~sensors_file, config/virtual_sensors.yaml): each channel and its raw value.
     if (!sensors_file.empty()) {
-      const std::string& file = sensors_file;
       for (const auto& c : channels)
         if (c.on_can) can_options_.can_sensors.push_back(c);  // also on the bus (vt_sensor_*)
       sensors_ = std::make_unique<ros_glue::SensorStream>(channels, layout, o.sample_rate_hz, state_rate);
@@ -159,7 +158,7 @@ class SimulatorNode {
           sensor_pubs_.push_back(nh_.advertise<AccelerometerBatch>(ros_glue::SensorStream::topic(sensors_->name(k), raw),
                                                                    static_cast<uint32_t>(queue)));
       emit_sensor_ = [this](std::size_t k, bool raw, const AccelerometerBatch& m) { sensor_pubs_[2 * k + (raw ? 1 : 0)].publish(m); };
-      ROS_INFO("virtual sensors: %zu channel(s) from %s on sensors/<name>", sensors_->size(), file.c_str());
+      ROS_INFO("virtual sensors: %zu channel(s) from %s on sensors/<name>", sensors_->size(), sensors_file.c_str());
     }
     status_pub_ = nh_.advertise<SimulatorStatus>("status", 10);
     metadata_pub_ = nh_.advertise<SimulationMetadata>(ros_glue::topics::kMetadata, 1, true);

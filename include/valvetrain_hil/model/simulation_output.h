@@ -48,7 +48,7 @@ struct Sample {
   /// Set by the caller: false when this sample's element details are not wanted: the tappet's
   /// displacement, the pushrod's and spring's forces, the valve's displacement and velocity,
   /// and the shaft's deflections, angular deviation and slope at the cams (the node reads them
-  /// at its state rate, unless a virtual sensor reads one at every sample). A model may then
+  /// at its state rate; a virtual sensor's element at every sample: element_details_always). A model may then
   /// leave them as they were: the real-time model does, two thirds of its output's work. The
   /// contact's fields (forces, torque, film), the valve's acceleration and the drive's are
   /// always filled.
