@@ -8,7 +8,7 @@ JOBS ?= 2
 VALVETRAIN := $(BUILD)/devel/bin/valvetrain
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build demo test test-asan fuzz-build fuzz tsan-build soak sensor-plots bench can-code reproduce study clean
+.PHONY: all deps build demo test test-asan fuzz-build fuzz tsan-build soak sensor-plots bench can-code reproduce study fidelity clean
 
 all: build
 
@@ -112,6 +112,15 @@ reproduce: build
 # Solid against hollow camshaft and a fourth journal (reference model), into docs/design_study.
 study: build
 	@/usr/bin/python3 scripts/design_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/design_study
+
+# The real-time model's peaks against the reference's over FIDELITY_REVOLUTIONS cam revolutions
+# with their standard errors, eight elements at 700, 900 and 1100 r/min (about ten minutes, the
+# reference runs), into docs/fidelity (commit it); FIDELITY_ARGS='--reuse-reference' keeps the
+# reference runs of an earlier call when the reference model is unchanged.
+FIDELITY_REVOLUTIONS ?= 12
+fidelity: build
+	@$(SETUP) && .venv/bin/python scripts/fidelity_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/fidelity \
+	  --revolutions $(FIDELITY_REVOLUTIONS) --work $(BUILD)/fidelity_runs $(FIDELITY_ARGS)
 
 bench: build
 	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory

@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
   nlohmann::json runs = nlohmann::json::array();
   for (const Measured& m : rt_runs) runs.push_back(m.simulated_s / m.wall_s);
   out["realtime"]["real_time_factor_runs"] = runs;  // slowest first; real_time_factor is the median
+  out["realtime"]["real_time_factor_best"] = runs.back();  // the least disturbed run: what the code can do here
   const double bar = 20.0;
   std::printf("real-time model: RTF %.1f, the median of %zu runs (%.1f to %.1f; bar %.0f: %s), %.0fx the reference set-up\n",
               rt.simulated_s / rt.wall_s, rt_runs.size(), runs.front().get<double>(), runs.back().get<double>(), bar,
