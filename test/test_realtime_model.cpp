@@ -116,16 +116,41 @@ TEST(RealtimeModel, StepFollowsTheHighestRetainedFrequencyAndTheDamping) {
   EXPECT_EQ(r.element_hz.size(), 12u);  // the valve train's 12 modes below 4 kHz
 }
 
-TEST(RealtimeModel, LinearisedModesMatchTheReferenceBelowTheCutOff) {
-  // The reference model's modes (lumped shaft mass as it uses, bending coupled with the
-  // element, torsion) against the real-time model linearised the same way, paired in order.
+TEST(RealtimeModel, TheShaftsSupportModesLieBetweenTheCutOffAndTheirFactorAndLeaveTheStep) {
+  RealtimeModelOptions o;
+  const RealtimeModel with(engine(), {"In.2"}, SpeedProfile::constant(700 * M_PI / 30), o);
+  o.shaft_support_factor = 1.0;
+  const RealtimeModel without(engine(), {"In.2"}, SpeedProfile::constant(700 * M_PI / 30), o);
+  const auto& r = with.retained();
+  // The default engine's bending pair near 4.4 kHz, kept in both planes: two coordinates more.
+  EXPECT_GT(r.highest_support_hz, 4000.0);
+  EXPECT_LT(r.highest_support_hz, 4000.0 * RealtimeModelOptions().shaft_support_factor);
+  EXPECT_EQ(without.retained().highest_support_hz, 0.0);
+  EXPECT_EQ(r.coordinates, without.retained().coordinates + 2);
+  EXPECT_EQ(with.step_s(), without.step_s());
+  // Plain Verlet steps them: stable for w h < 2, held at 1.6.
+  EXPECT_LE(2 * M_PI * r.highest_support_hz * with.step_s(), 1.6);
+  o.shaft_support_factor = 0.9;
+  try {
+    RealtimeModel m(engine(), {"In.2"}, SpeedProfile::constant(1.0), o);
+    ADD_FAILURE() << "a support factor below 1 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("support factor must be >= 1"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+/// The reference model's modes below 4 kHz (lumped shaft mass as it uses, bending coupled with
+/// the elements, torsion) against the real-time model linearised the same way, paired in order:
+/// the largest relative difference.
+double worst_linearised_mode_difference(const std::vector<std::string>& active) {
   const auto e = engine();
-  RealtimeModel rt(e, {"In.2"}, SpeedProfile::constant(0.0));
+  RealtimeModel rt(e, active, SpeedProfile::constant(0.0));
   const auto lin = rt.linearised_frequencies_hz();
   std::vector<double> realtime;
   for (double f : lin)
     if (f > 1.0 && f < 4000.0) realtime.push_back(f);
-  const EngineStructure s(e, {"In.2"}, MassMatrix::Lumped);
+  const EngineStructure s(e, active, MassMatrix::Lumped);
   std::vector<double> reference;
   for (double f : natural_frequencies_hz(s.mass(), s.stiffness(EngineStructure::modal_contacts())))
     if (f > 1.0 && f < 4000.0) reference.push_back(f);
@@ -133,19 +158,34 @@ TEST(RealtimeModel, LinearisedModesMatchTheReferenceBelowTheCutOff) {
   for (double f : natural_frequencies_hz(tm, tk))
     if (f < 4000.0) reference.push_back(f);
   std::sort(reference.begin(), reference.end());
-  ASSERT_EQ(realtime.size(), reference.size());
+  EXPECT_EQ(realtime.size(), reference.size());
   double worst = 0.0;
-  for (std::size_t i = 0; i < reference.size(); ++i) {
+  for (std::size_t i = 0; i < std::min(reference.size(), realtime.size()); ++i) {
     worst = std::max(worst, std::abs(realtime[i] / reference[i] - 1));
     // The overall valve-train mode (the seed's 735 Hz on a rigid shaft; 674 Hz on this shaft).
     if (reference[i] > 600 && reference[i] < 800) {
       EXPECT_NEAR(realtime[i] / reference[i], 1.0, 0.01);
     }
   }
-  std::printf("%zu modes below 4 kHz, largest difference %.2f %%\n", reference.size(), 100 * worst);
-  // The 1 %: measured 0.83 % (1.5 % before the element's dropped inertia rode on the
-  // shaft at the cam: the shaft-element modes near 1.05 and 1.28 kHz were high).
-  EXPECT_LT(worst, 0.01);
+  std::printf("%zu element(s): %zu modes below 4 kHz, largest difference %.2f %%\n", active.size(), reference.size(),
+              100 * worst);
+  return worst;
+}
+}  // namespace
+
+TEST(RealtimeModel, LinearisedModesMatchTheReferenceBelowTheCutOff) {
+  // The 1 %: measured 0.19 % (0.83 % before the shaft's support modes; 1.5 % before the
+  // element's dropped inertia rode on the shaft at the cam: the shaft-element modes near 1.05
+  // and 1.28 kHz were high).
+  EXPECT_LT(worst_linearised_mode_difference({"In.2"}), 0.01);
+}
+
+TEST(RealtimeModel, LinearisedModesWithEveryElementHoldTheirMeasuredLevel) {
+  // All eight: measured 1.05 % (the reference's 3825 Hz mode at 3865 Hz), against 3.6 % with the
+  // shaft's static residual alone above the cut-off (RealtimeModelOptions::shaft_support_factor:
+  // the coupled shaft-element modes at 3.2 and 3.5 kHz were 3.6 and 3.1 % high). The issue's
+  // 1 % is not met; the level is held.
+  EXPECT_LT(worst_linearised_mode_difference(engine().active_elements), 0.011);
 }
 
 TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {

@@ -203,8 +203,11 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   for (int c : cam_of) cam_y_dofs.push_back(2 * fe.cam_nodes()[static_cast<std::size_t>(c)]);
   for (int i = 0; i < nodes; ++i) bend_node_dof[static_cast<std::size_t>(i)] = 2 * i;
   const double fc = options_.cutoff_hz;
-  s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), fc, cam_y_dofs, bend_node_dof, true);
-  s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), fc, cam_y_dofs, bend_node_dof, true);
+  if (!(options_.shaft_support_factor >= 1.0))
+    throw std::invalid_argument("realtime shaft support factor must be >= 1 (1: no support modes)");
+  const double f_bending = fc * options_.shaft_support_factor;  // support modes between fc and it
+  s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), f_bending, cam_y_dofs, bend_node_dof, true);
+  s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), f_bending, cam_y_dofs, bend_node_dof, true);
   Eigen::MatrixXd tm = fe.torsion_mass(), tk = fe.torsion_stiffness(), tc = fe.torsion_damping();
   s.torsion_k_row0 = tk.row(0);
   s.torsion_c_row0 = tc.row(0);
@@ -230,7 +233,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   }
   s.torsion.build(tm, tk, tc, fc, cam_t_dofs, tors_node_dof);
   s.torsion.inertia_load = -(s.torsion.shapes.transpose() * tm.diagonal());
-  cutoff_check(s.y.modes, fc, "camshaft bending");
+  cutoff_check(static_cast<int>(std::count_if(s.y.hz.begin(), s.y.hz.end(), [&](double f) { return f < fc; })), fc,
+               "camshaft bending");
   cutoff_check(s.torsion.modes, fc, "camshaft torsion");
   s.y.residual_lagged = s.y.residual;
   s.y.residual_lagged.diagonal().setZero();
@@ -340,42 +344,49 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const auto& om = elements_[0].model->basis().omega_rad_s;
     for (int i = 0; i < om.size(); ++i) retained_.element_hz.push_back(om[i] / (2 * M_PI));
   }
-  double high = 0.0;
+  double high = 0.0, high_support = 0.0;
   for (const auto* list : {&retained_.element_hz, &retained_.bending_y_hz, &retained_.bending_z_hz, &retained_.torsion_hz})
-    for (double f : *list) high = std::max(high, f);
+    for (double f : *list) (f < fc ? high : high_support) = std::max(f < fc ? high : high_support, f);
   for (const auto& el : elements_)
     for (const auto& b : el.bases) high = std::max(high, b->highest_retained_hz());
   retained_.highest_hz = high;
+  retained_.highest_support_hz = high_support;
   retained_.coordinates = n_;
   // The damping between modes is taken at a predicted velocity (explicit): it needs h c < 2
   // for its largest row sum c (a bound of its spectral radius); kept at 1/4 of that.
   retained_.coupling_damping_1_s = c_coupling;
   const double h_freq = 1.0 / (options_.steps_per_period * high);
   const double h_damp = c_coupling > 0.0 ? 0.5 / c_coupling : h_freq;
-  step_ = options_.step_s > 0.0 ? options_.step_s : std::min(h_freq, h_damp);
+  const double w_support = 2 * M_PI * high_support;  // plain Verlet: w h < 2, kept at 1.6
+  const double h_support = w_support > 0.0 ? 1.6 / w_support : h_freq;
+  step_ = options_.step_s > 0.0 ? options_.step_s : std::min({h_freq, h_damp, h_support});
   // Beyond these a step would only blow up: Verlet needs w h < 2; the matched scheme w h < pi
   // (its mass scaling grows without bound there); the trigonometric scheme w h < pi (the kicks
   // would alias onto the mode: the impulse method's resonance); the explicit damping between
   // modes h c < 2.
   const double w_high = 2 * M_PI * high;
-  const double h_limit = std::min(options_.scheme == RealtimeScheme::Verlet ? 2.0 / w_high : M_PI / w_high,
-                                  c_coupling > 0.0 ? 2.0 / c_coupling : 1e300);
+  const double h_limit = std::min({options_.scheme == RealtimeScheme::Verlet ? 2.0 / w_high : M_PI / w_high,
+                                   c_coupling > 0.0 ? 2.0 / c_coupling : 1e300,
+                                   w_support > 0.0 ? 2.0 / w_support : 1e300});
   if (step_ >= h_limit)
     throw std::invalid_argument("realtime step " + std::to_string(step_ * 1e6) + " us is beyond the "
                                 "stability limit of " + std::to_string(h_limit * 1e6) + " us of the " +
                                 to_string(options_.scheme) + " scheme (highest retained mode " +
-                                std::to_string(high) + " Hz); the default step is " +
-                                std::to_string(std::min(h_freq, h_damp) * 1e6) + " us");
+                                std::to_string(high) + " Hz, the shaft's support modes to " +
+                                std::to_string(high_support) + " Hz); the default step is " +
+                                std::to_string(std::min({h_freq, h_damp, h_support}) * 1e6) + " us");
 
   layout_.model_name = "realtime";
-  char desc[320], window[96] = "";
+  char desc[400], window[96] = "", support[96] = "";
   if (options_.opening_window_s > 0.0)
     std::snprintf(window, sizeof window, ", halved for %.2g ms after each valve opening", options_.opening_window_s * 1e3);
+  if (high_support > 0.0)
+    std::snprintf(support, sizeof support, "; the shaft's bending modes to %.0f Hz as support modes", high_support);
   std::snprintf(desc, sizeof desc,
                 "realtime: modal reduction of the reference model below %.0f Hz (%d coordinates, "
-                "highest retained %.0f Hz), %s scheme, fixed steps of at most %.1f us (equal ones to each "
+                "highest retained %.0f Hz%s), %s scheme, fixed steps of at most %.1f us (equal ones to each "
                 "output sample%s)",
-                options_.cutoff_hz, n_, high, to_string(options_.scheme), step_ * 1e6, window);
+                options_.cutoff_hz, n_, high, support, to_string(options_.scheme), step_ * 1e6, window);
   layout_.model_description = desc;
   layout_.node_positions_m = fe.node_positions_m();
   step_start_ = std::make_unique<StepStart>();
@@ -504,8 +515,11 @@ void RealtimeModel::load_base(Element& el) {
 }
 
 RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h) const {
-  const double mu =
-      options_.scheme == RealtimeScheme::MatchedVerlet ? ModalFlow::matched_verlet_mass(std::sqrt(omega2), h) : 1.0;
+  // The shaft's support modes (above the cut-off) unscaled: RealtimeModelOptions::shaft_support_factor.
+  const bool support = std::sqrt(omega2) > 2 * M_PI * options_.cutoff_hz;
+  const double mu = options_.scheme == RealtimeScheme::MatchedVerlet && !support
+                        ? ModalFlow::matched_verlet_mass(std::sqrt(omega2), h)
+                        : 1.0;
   const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : omega2, damping / mu, h);
   return {f.xx, f.xv, f.vx, f.vv, 0.5 * h * f.kick / mu, 1.0 / mu};
 }

@@ -82,15 +82,17 @@ def test_realtime_against_reference(tmp_path, active, rpm):
           f"; the reference's own peak cam force over its revolutions: {100 * spread:.1f} % apart at most")
     print("  over the cycle, worst over the elements: " +
           ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
-    # Measured: RMS within 1.2 % (In.2 at 1100 r/min, bending), r >= 0.971 (eight elements at 1100 r/min the lowest).
+    # Measured: RMS within 1.1 % (In.2 at 1100 r/min, bending), r >= 0.971 (eight elements at 1100 r/min the lowest).
     for q, (rms_difference, r) in waveform.items():
         assert rms_difference < 0.02 and r > 0.93, q
     # Measured levels held, the peaks averaged over three revolutions (measured, worst of the six
-    # cases: force 7.1 %, bending 5.0 %, both eight elements at 1100 r/min, where one revolution's
-    # force peak was 14.2 % off and the reference's own 9.0 % apart between its revolutions;
-    # angle 3.0 %; the film over each model's own samples 7.0 %, eight at 900 r/min; README, "Two models").
+    # cases: force 5.7 %, bending 4.9 %, angle 4.0 %, all eight elements at 1100 r/min, where one
+    # revolution's force peak was 10.6 % off and the reference's own 9.0 % apart between its
+    # revolutions; the film over each model's own samples 5.8 %, eight at 900 r/min; before the
+    # shaft's support modes 7.1 / 5.0 / 3.0 / 7.0 %. The rounding of a sanitizer build moves these
+    # by points: README, "Two models". Over eleven revolutions: make fidelity.)
     assert worst["force"] < 0.09 and worst["film"] < 0.08 and worst["angle"] < 0.06 and worst["bending"] < 0.07
     # The 5 % on the film RMS, over the samples where both report a film (measured
-    # within 1.3 %; within 1.6-4.2 % over one revolution for every step and window tried, where
+    # within 1.3 %, eight elements at 700 r/min; within 1.6-4.2 % over one revolution for every step and window tried, where
     # the RMS over each model's own samples went from 3.4 to 12.4 %).
     assert worst["film_common"] < 0.05

@@ -8,7 +8,7 @@ only to r 0.76, NRMSE 0.65 (the valve's bounces on its seat differ from one clos
 the same at rtol 1e-8). Asserted: the real-time model agrees with the reference at least as
 well as the reference with itself, and the measured levels are held. Away from the seat's
 events (the valve leaving and reaching its seat, and its bounces there, in the reference) the
-issue's measure holds (r 0.999, NRMSE 0.075 with the default matched-Verlet scheme at one 50 us
+issue's measure holds (r 0.999, NRMSE 0.067 with the default matched-Verlet scheme at one 50 us
 step per sample; plain Verlet gave 0.098 at 25 us and 0.129 at 50 us, its dispersion of the
 spring's surge modes), and is asserted.
 
@@ -73,7 +73,7 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
           f"{100 * away.mean():.0f} % of the cycle): r {r_away:.3f}, NRMSE {nrmse_away:.3f}; "
           f"the events hold {100 * share:.0f} % of the reference's energy")
     assert r_away >= 0.95  # the correlation, away from the seat (measured 0.999)
-    assert nrmse_away < 0.09  # measured 0.075: the 10 % met there (plain Verlet: 0.098, 0.129 at 50 us)
+    assert nrmse_away < 0.09  # measured 0.067 (0.075 before the shaft's support modes): the 10 % met there (plain Verlet: 0.098, 0.129 at 50 us)
 
     # The spectra over the synchronous cycle: cam harmonics of each model's low-passed signal.
     la, lb = (harmonic_levels_db(signal.sosfiltfilt(sos, x), phi) for x, phi in ((ref, angle), (rt, angle_rt)))

@@ -3,7 +3,8 @@
 // amount of work and no allocation per step.
 //
 //  - camshaft: in each bending plane and in torsion, the FE shaft's modes below the cut-off
-//    (modal_reduction.h) with the cam nodes as attachments; the dropped modes' static
+//    (modal_reduction.h) with the cam nodes as attachments, in bending with support modes a
+//    little above it (RealtimeModelOptions::shaft_support_factor); the dropped modes' static
 //    flexibility at a cam is put in series with that cam's contact (so the static deflection
 //    under a cam force stays exact), and between cams it acts with the previous step's forces;
 //  - each valve train: reduced_element.h (its modes below the cut-off, residual flexibility
@@ -99,6 +100,15 @@ struct RealtimeModelOptions {
   /// 700 r/min: the valve acceleration below the cut-off over the cycle r 0.89, NRMSE 0.47
   /// against r 0.82, NRMSE 0.59 plastic (README, "Two models").
   bool seat_bounces = true;
+  /// The shaft's bending modes from the cut-off up to this multiple of it are kept as support
+  /// modes: the step still follows the modes below the cut-off, and they are stepped by plain
+  /// Verlet (no mass scaling), which keeps their static flexibility and their inertia below the
+  /// cut-off (the matched scheme's mass scaling would overstate that inertia by mu - 1, 19 % for
+  /// the 4.4 kHz pair at 51.5 us). With the static residual alone the coupled shaft-element modes
+  /// near the cut-off came out 3.0-3.6 % high with eight elements (3.2 and 3.5 kHz); with the
+  /// pair near 4.4 kHz kept, 1.05 %. 1: none. The step is held to w h <= 1.6 for them (Verlet
+  /// needs w h < 2).
+  double shaft_support_factor = 1.25;
 };
 
 class RealtimeModel {
@@ -152,8 +162,9 @@ class RealtimeModel {
   /// What the reduction kept.
   struct Retained {
     std::vector<double> element_hz;       ///< first element's modes (each element alike)
-    std::vector<double> bending_y_hz, bending_z_hz, torsion_hz;  ///< the bare shaft's
-    double highest_hz = 0.0;
+    std::vector<double> bending_y_hz, bending_z_hz, torsion_hz;  ///< the bare shaft's, support modes included
+    double highest_hz = 0.0;  ///< below the cut-off: what sets the step
+    double highest_support_hz = 0.0;  ///< the shaft's support modes' highest (0: none)
     int coordinates = 0;  ///< modal coordinates in all
     /// Largest row sum of the damping between modes (the part integrated explicitly).
     double coupling_damping_1_s = 0.0;
