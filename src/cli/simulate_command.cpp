@@ -62,6 +62,8 @@ const char* kHelp =
     "  --cutoff-hz F          realtime: keep the modes below F (default 4000)\n"
     "  --opening-window S     realtime: half steps for S seconds after each valve opening\n"
     "                         (default 3e-4; 0: whole steps throughout)\n"
+    "  --shaft-support X      realtime: the shaft's bending modes up to X times the cut-off\n"
+    "                         kept as support modes (default 1.25; 1: none)\n"
     "  --seat-impacts KIND    realtime: bounce (default: the valve bounces off its seat with\n"
     "                         the reference valve's restitution) or plastic\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
@@ -99,7 +101,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--opening-window", "--seat-impacts", "--can-profile",
+                        "--fixed-step", "--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--can-profile",
                         "--sensors"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
@@ -141,7 +143,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                                     "(fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
-      for (const char* option : {"--cutoff-hz", "--opening-window", "--seat-impacts"})
+      for (const char* option : {"--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts"})
         if (args.has(option)) throw std::invalid_argument(std::string(option) + ": only with --model realtime");
       settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
     }
@@ -154,6 +156,11 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (const auto window = args.number("--opening-window", -HUGE_VAL)) {
     if (*window < 0.0) throw UsageError("--opening-window " + *args.value("--opening-window") + ": expected 0 or more seconds");
     realtime.opening_window_s = *window;
+  }
+  if (const auto support = args.number("--shaft-support", -HUGE_VAL)) {
+    if (!(*support >= 1.0))
+      throw UsageError("--shaft-support " + *args.value("--shaft-support") + ": expected 1 or more (1: no support modes)");
+    realtime.shaft_support_factor = *support;
   }
   if (const auto impacts = args.value("--seat-impacts")) {
     if (*impacts != "bounce" && *impacts != "plastic")

@@ -257,7 +257,7 @@ def test_the_seat_impacts_bounce_by_default_and_are_plastic_on_request(tmp_path)
 def test_the_opening_window_sets_how_many_steps_a_run_takes(tmp_path):
     """--opening-window (realtime only): 0 gives one step per 20 kHz sample, the default 0.3 ms a
     few per cent more (the half steps after each valve opening; eight elements at 1100 r/min:
-    1.19 per sample), a longer window more; refused for the reference model and when negative."""
+    1.17 per sample), a longer window more; refused for the reference model and when negative."""
     def steps_per_sample(*extra):
         p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.06,
                            "--out", tmp_path / "run.csv", *extra)
@@ -274,3 +274,27 @@ def test_the_opening_window_sets_how_many_steps_a_run_takes(tmp_path):
     p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 700, "--duration", 0.001,
                        "--opening-window", -1e-3, "--out", tmp_path / "neg.csv")
     assert p.returncode == 2 and "--opening-window" in p.stderr
+
+
+def test_the_shaft_support_option_sets_the_modes_kept_above_the_cut_off(tmp_path):
+    """--shaft-support X (realtime only): the shaft's bending modes up to X times the cut-off kept
+    as support modes, two coordinates at the default 1.25 (the pair near 4.4 kHz), none at 1, the
+    step unchanged; the run's description says so. Refused below 1 and for the reference model."""
+    def described(*extra):
+        out = tmp_path / "run.csv"
+        p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 1100, "--duration", 0.002,
+                           "--out", out, "--quiet", *extra)
+        assert p.returncode == 0, p.stderr
+        line = next(l for l in out.read_text().splitlines() if l.startswith("# model_description:"))
+        m = re.search(r"\((\d+) coordinates, .*fixed steps of at most ([0-9.]+) us", line)
+        assert m, line
+        return int(m.group(1)), float(m.group(2)), line
+    default, none = described(), described("--shaft-support", 1)
+    assert default[0] == none[0] + 2 and default[1] == none[1]
+    assert "as support modes" in default[2] and "support" not in none[2]
+    p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--cam-rpm", 700, "--duration", 0.001,
+                       "--shaft-support", 0.5, "--out", tmp_path / "x.csv")
+    assert p.returncode == 2 and "--shaft-support 0.5: expected 1 or more" in p.stderr
+    p = run_valvetrain("simulate", CONFIG, "--model", "reference", "--cam-rpm", 700, "--duration", 0.001,
+                       "--shaft-support", 1.25, "--out", tmp_path / "ref.csv")
+    assert p.returncode == 2 and "--shaft-support: only with --model realtime" in p.stderr
