@@ -88,10 +88,11 @@ def peak_ratio(ref_peaks, rt_peaks):
     return ratio - 1, ratio * np.sqrt(rel2)
 
 
-def compare(ref, rt, period, revolutions):
+def compare(ref, rt, period, revolutions, names=("reference", "real-time run")):
     t = ref["time_s"]
     if len(t) != len(rt["time_s"]) or np.max(np.abs(t - rt["time_s"])) > 1e-9:
-        sys.exit("the two runs' sample times differ (same --cam-rpm, --duration and sample rate expected)")
+        sys.exit(f"{names[0]} and {names[1]}: their sample times differ ({len(t)} and {len(rt['time_s'])} samples; "
+                 "the same --cam-rpm, --duration and sample rate expected)")
     windows = [(t > n * period) & (t <= (n + 1) * period) for n in range(1, revolutions)]
     settled = t > period
     elements = [h[: -len(".normal_force_N")] for h in ref if h.endswith(".normal_force_N")]
@@ -216,21 +217,24 @@ def main():
         reuse = False
         if a.reuse_reference and ref_csv.exists():
             meta = read_csv(ref_csv)[1]
-            reuse = meta.get("config_sha256") == sha
+            reuse = sha is not None and meta.get("config_sha256") == sha
             if not reuse:
-                print(f"{ref_csv}: made from another engine file (config_sha256), run again")
+                print(f"{ref_csv}: not made from this engine file (its config_sha256), run again")
         if reuse:
             print(f"{rpm} r/min: the reference from {ref_csv}", flush=True)
         else:
             print(f"{rpm} r/min: reference model, {a.revolutions} revolutions ({duration:.3f} s simulated; "
                   f"a few minutes)...", flush=True)
-            wall = simulate(a.valvetrain, a.config, "reference", rpm, duration, a.active, ref_csv)
+            # Under another name until complete: an interrupted run leaves nothing to reuse.
+            partial = ref_csv.with_suffix(".partial.csv")
+            wall = simulate(a.valvetrain, a.config, "reference", rpm, duration, a.active, partial)
+            partial.rename(ref_csv)
             print(f"  {wall:.0f} s", flush=True)
         wall = simulate(a.valvetrain, a.config, "realtime", rpm, duration, a.active, rt_csv,
                         shlex.split(a.realtime_args))
         print(f"{rpm} r/min: real-time model, {wall:.1f} s", flush=True)
         ref, rt = read_csv(ref_csv)[0], read_csv(rt_csv)[0]
-        elements = compare(ref, rt, period, a.revolutions)
+        elements = compare(ref, rt, period, a.revolutions, (str(ref_csv), str(rt_csv)))
         study["speeds"][str(rpm)] = {"elements": elements, "summary": summary(elements)}
         s = study["speeds"][str(rpm)]["summary"]
         print("  " + ", ".join(f"{k} worst {s[k]['worst_element']} {100 * s[k]['worst_error']:+.1f} +- "

@@ -135,7 +135,7 @@ TEST(RealtimeModel, TheShaftsSupportModesLieBetweenTheCutOffAndTheirFactorAndLea
     RealtimeModel m(engine(), {"In.2"}, SpeedProfile::constant(1.0), o);
     ADD_FAILURE() << "a support factor below 1 was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("support factor must be >= 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shaft_support_factor 0.900000: must be >= 1"), std::string::npos) << e.what();
   }
 }
 

@@ -27,10 +27,10 @@ const char* kHelp =
     "the shaft, split into normal / tangential by the tappet axis; per element: the element on\n"
     "a rigid shaft, its overall mode (tappet, pushrod, rocker and valve in phase, largest valve\n"
     "share) and its spring's surge modes (spring alone, fixed at both ends).\n"
-    "  --model realtime [--cutoff-hz 4000]: the real-time model's modes (its reduction\n"
-    "                         linearised the same way) beside the reference model's (lumped\n"
-    "                         shaft mass, bending and torsion), paired in order, with the\n"
-    "                         difference.\n";
+    "  --model realtime [--cutoff-hz 4000] [--shaft-support 1.25]: the real-time model's modes\n"
+    "                         (its reduction linearised the same way) beside the reference\n"
+    "                         model's (lumped shaft mass, bending and torsion), paired in order,\n"
+    "                         with the difference; --shaft-support as valvetrain simulate's.\n";
 
 std::vector<double> below(const std::vector<double>& f, double max_hz) {
   std::vector<double> out;
@@ -72,6 +72,11 @@ int realtime_modes(const Arguments& args, const config::LoadedEngine& loaded,
   const auto& engine = loaded.engine;
   model::RealtimeModelOptions o;
   o.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(o.cutoff_hz);
+  if (const auto support = args.number("--shaft-support", -HUGE_VAL)) {
+    if (!(*support >= 1.0))
+      throw UsageError("--shaft-support " + *args.value("--shaft-support") + ": expected 1 or more (1: no support modes)");
+    o.shaft_support_factor = *support;
+  }
   std::unique_ptr<model::RealtimeModel> rt;
   try {
     rt = std::make_unique<model::RealtimeModel>(engine, active, model::SpeedProfile::constant(0.0), o);
@@ -123,7 +128,7 @@ int realtime_modes(const Arguments& args, const config::LoadedEngine& loaded,
 }  // namespace
 
 int run_modes(const std::vector<std::string>& argv) {
-  const Arguments args(argv, {"--export-matrices", "--active", "--max-hz", "--model", "--cutoff-hz"},
+  const Arguments args(argv, {"--export-matrices", "--active", "--max-hz", "--model", "--cutoff-hz", "--shaft-support"},
                        {"--json", "--camshaft-only", "--help"});
   if (args.flag("--help")) {
     std::fputs(kHelp, stdout);

@@ -204,7 +204,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   for (int i = 0; i < nodes; ++i) bend_node_dof[static_cast<std::size_t>(i)] = 2 * i;
   const double fc = options_.cutoff_hz;
   if (!(options_.shaft_support_factor >= 1.0))
-    throw std::invalid_argument("realtime shaft support factor must be >= 1 (1: no support modes)");
+    throw std::invalid_argument("realtime shaft_support_factor " + std::to_string(options_.shaft_support_factor) +
+                                ": must be >= 1 (1: no support modes)");
   const double f_bending = fc * options_.shaft_support_factor;  // support modes between fc and it
   s.y.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Y), fe.bending_damping(CamshaftFe::Plane::Y), f_bending, cam_y_dofs, bend_node_dof, true);
   s.z.build(fe.bending_mass(), fe.bending_stiffness(CamshaftFe::Plane::Z), fe.bending_damping(CamshaftFe::Plane::Z), f_bending, cam_y_dofs, bend_node_dof, true);
@@ -314,6 +315,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.torsion.offset = s.z.offset + s.z.modes;
   n_ = s.torsion.offset + s.torsion.modes;
   for (auto* v : {&x_, &v_, &a_, &v_pred_, &shaft_accel_}) v->assign(static_cast<std::size_t>(n_), 0.0);
+  support_.assign(static_cast<std::size_t>(n_), 0);
+  for (const ShaftPart* part : {&s.y, &s.z})
+    for (int i = 0; i < part->modes; ++i)
+      if (part->hz[static_cast<std::size_t>(i)] >= fc) support_[static_cast<std::size_t>(part->offset + i)] = 1;
   // Each coordinate's own stiffness and damping, integrated exactly by the step's flow.
   own_stiffness_.assign(static_cast<std::size_t>(n_), 0.0);
   own_damping_.assign(static_cast<std::size_t>(n_), 0.0);
@@ -345,7 +350,9 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     for (int i = 0; i < om.size(); ++i) retained_.element_hz.push_back(om[i] / (2 * M_PI));
   }
   double high = 0.0, high_support = 0.0;
-  for (const auto* list : {&retained_.element_hz, &retained_.bending_y_hz, &retained_.bending_z_hz, &retained_.torsion_hz})
+  for (const auto* list : {&retained_.element_hz, &retained_.torsion_hz})
+    for (double f : *list) high = std::max(high, f);
+  for (const auto* list : {&retained_.bending_y_hz, &retained_.bending_z_hz})  // support modes from fc on
     for (double f : *list) (f < fc ? high : high_support) = std::max(f < fc ? high : high_support, f);
   for (const auto& el : elements_)
     for (const auto& b : el.bases) high = std::max(high, b->highest_retained_hz());
@@ -372,8 +379,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     throw std::invalid_argument("realtime step " + std::to_string(step_ * 1e6) + " us is beyond the "
                                 "stability limit of " + std::to_string(h_limit * 1e6) + " us of the " +
                                 to_string(options_.scheme) + " scheme (highest retained mode " +
-                                std::to_string(high) + " Hz, the shaft's support modes to " +
-                                std::to_string(high_support) + " Hz); the default step is " +
+                                std::to_string(high) + " Hz" +
+                                (high_support > 0.0 ? ", the shaft's support modes to " + std::to_string(high_support) + " Hz"
+                                                    : std::string()) +
+                                "); the default step is " +
                                 std::to_string(std::min({h_freq, h_damp, h_support}) * 1e6) + " us");
 
   layout_.model_name = "realtime";
@@ -514,9 +523,8 @@ void RealtimeModel::load_base(Element& el) {
         flows_[k].set(static_cast<std::size_t>(el.offset + i), el.base_flows[el.base][k][static_cast<std::size_t>(i)]);
 }
 
-RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h) const {
-  // The shaft's support modes (above the cut-off) unscaled: RealtimeModelOptions::shaft_support_factor.
-  const bool support = std::sqrt(omega2) > 2 * M_PI * options_.cutoff_hz;
+RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h, bool support) const {
+  // The shaft's support modes unscaled: RealtimeModelOptions::shaft_support_factor.
   const double mu = options_.scheme == RealtimeScheme::MatchedVerlet && !support
                         ? ModalFlow::matched_verlet_mass(std::sqrt(omega2), h)
                         : 1.0;
@@ -533,7 +541,7 @@ const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
   f.h = h;
   for (int i = shaft_->y.offset; i < n_; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    f.set(j, flow_of(own_stiffness_[j], own_damping_[j], h));
+    f.set(j, flow_of(own_stiffness_[j], own_damping_[j], h, support_[j] != 0));
   }
   for (auto& el : elements_) {
     for (int b = 0; b < 2; ++b) {
@@ -696,7 +704,7 @@ bool RealtimeModel::step(double h) {
                    " force " + std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
                    " s, over 100 kN (unstable, or an input far outside the engine's: its speed, its "
                    "configuration; cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
-                   " Hz, measured stable on the default engine from 0.8 to 6 kHz at 700-1100 r/min: README, \"Two models\")";
+                   " Hz, measured stable on the default engine from 2 to 8 kHz at 700-1100 r/min: README, \"Two models\")";
         return false;
       }
   // A contact between steel parts compresses by microns (7 um at this engine's peak cam force):

@@ -17,9 +17,11 @@ import fidelity_study  # noqa: E402
 RPM, REVOLUTIONS, RATE = 1000, 6, 20000.0
 
 
-def synthetic_run(path, peaks, scale=1.0):
+def synthetic_run(path, peaks, scale=1.0, film=1e-7, film_from=0.01, first_film=10.0):
     """A CSV as `valvetrain simulate` writes it: element E whose force, deflection and
-    angle rise to peaks[n] (times scale) once in revolution n, on a floor well below them."""
+    angle rise to peaks[n] (times scale) once in revolution n, on a floor well below them; its
+    film `film` times (2 - the event's bump) where the bump exceeds film_from, else not reported
+    (NaN), and first_film times thicker in the first revolution (which is not counted)."""
     period = 60.0 / RPM
     t = np.arange(1, int(round(REVOLUTIONS * period * RATE)) + 1) / RATE
     n = np.minimum((t / period).astype(int), REVOLUTIONS - 1)
@@ -27,7 +29,8 @@ def synthetic_run(path, peaks, scale=1.0):
     bump = np.exp(-(((phase - 0.4) / 0.02) ** 2))  # one event per revolution
     lift = np.asarray(peaks)[n] * bump + 0.1
     cols = {"time_s": t, "E.normal_force_N": 1000 * scale * lift, "E.deflection_normal_m": -2e-5 * scale * lift,
-            "E.angular_deviation_rad": 1e-3 * scale * lift, "E.film_thickness_m": np.where(bump > 0.01, 1e-7, np.nan)}
+            "E.angular_deviation_rad": 1e-3 * scale * lift,
+            "E.film_thickness_m": np.where(bump > film_from, np.where(n == 0, first_film, 1) * film * (2 - bump), np.nan)}
     with open(path, "w") as f:
         f.write("# valvetrain_hil (synthetic)\n# config_sha256: 00\n" + ",".join(cols) + "\n")
         np.savetxt(f, np.column_stack(list(cols.values())), delimiter=",", fmt="%.12g")
@@ -38,13 +41,17 @@ def test_the_peaks_ratio_is_read_from_every_revolution_after_the_first(tmp_path)
     ref_peaks = [5.0, 1.0, 1.02, 0.98, 1.01, 0.99]  # the first revolution, not counted, far off
     rt_peaks = [3.0, 1.03, 1.05, 1.01, 1.04, 1.02]
     ref = fidelity_study.read_csv(synthetic_run(tmp_path / "ref.csv", ref_peaks))[0]
-    rt = fidelity_study.read_csv(synthetic_run(tmp_path / "rt.csv", rt_peaks))[0]
+    # The real-time run's film 4 % thicker after the first revolution, reported over fewer samples
+    # (those where only one model reports a film do not count: over each model's own the ratio
+    # would be 24 % low; with the first revolution, three times the reference).
+    rt = fidelity_study.read_csv(synthetic_run(tmp_path / "rt.csv", rt_peaks, film=1.04e-7, film_from=0.5,
+                                               first_film=30.0))[0]
     out = fidelity_study.compare(ref, rt, 60.0 / RPM, REVOLUTIONS)["E"]
     expected = (np.mean(rt_peaks[1:]) + 0.1) / (np.mean(ref_peaks[1:]) + 0.1) - 1
     for key, unit in (("force", 1000), ("bending", 2e-5), ("angle", 1e-3)):
         assert out[key]["error"] == pytest.approx(expected, rel=1e-9), key
         assert out[key]["reference_peaks"] == pytest.approx(unit * (np.array(ref_peaks[1:]) + 0.1), rel=1e-9), key
-    assert out["film_rms"]["error"] == pytest.approx(0.0, abs=1e-12)
+    assert out["film_rms"]["error"] == pytest.approx(0.04, rel=1e-9)
 
 
 def test_the_standard_error_is_the_scatter_of_the_ratio_over_many_drawn_studies():

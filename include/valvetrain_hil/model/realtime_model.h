@@ -104,10 +104,11 @@ struct RealtimeModelOptions {
   /// modes: the step still follows the modes below the cut-off, and they are stepped by plain
   /// Verlet (no mass scaling), which keeps their static flexibility and their inertia below the
   /// cut-off (the matched scheme's mass scaling would overstate that inertia by mu - 1, 19 % for
-  /// the 4.4 kHz pair at 51.5 us). With the static residual alone the coupled shaft-element modes
-  /// near the cut-off came out 3.0-3.6 % high with eight elements (3.2 and 3.5 kHz); with the
-  /// pair near 4.4 kHz kept, 1.05 %. 1: none. The step is held to w h <= 1.6 for them (Verlet
-  /// needs w h < 2).
+  /// the 4.4 kHz pair at 51.5 us; unscaled, Verlet steps that pair as if 11 % higher, which is
+  /// above the cut-off either way). With the static residual alone the coupled shaft-element
+  /// modes near the cut-off came out 3.0-3.6 % high with eight elements (3.2 and 3.5 kHz); with
+  /// the pair near 4.4 kHz kept, 1.05 %. 1: none. The step is held to w h <= 1.6 for them
+  /// (Verlet needs w h < 2): with a larger factor that can shorten the step.
   double shaft_support_factor = 1.25;
 };
 
@@ -217,6 +218,9 @@ class RealtimeModel {
   // w_i^2, c_ii of the shaft's coordinates (at their global index; the elements' are in their
   // bases' flows, Element::base_flows)
   std::vector<double> own_stiffness_, own_damping_;
+  // 1 for the shaft's bending support modes (RealtimeModelOptions::shaft_support_factor): no
+  // mass scaling in their flows, and not what sets the step.
+  std::vector<char> support_;
   // Each coordinate's flow over a step h (ModalFlow, by component for the step's loops) and
   // its half kick h/2 psi, for the two step lengths in use (the step, and its half where a
   // contact event is taken again: advance_to), so neither is recomputed at each switch.
@@ -241,8 +245,9 @@ class RealtimeModel {
   /// The flows over h, computed where h is new (each element's for both of its bases, kept
   /// for its base switches).
   const Flows& flows_for(double h);
-  /// A coordinate's flow over h for its own stiffness w^2 and damping c, in this scheme.
-  FlowCoefficients flow_of(double omega2, double damping, double h) const;
+  /// A coordinate's flow over h for its own stiffness w^2 and damping c, in this scheme (a
+  /// support mode's without the matched scheme's mass scaling).
+  FlowCoefficients flow_of(double omega2, double damping, double h, bool support = false) const;
   bool stiffness_in_kicks_ = true;  // RealtimeScheme::Verlet and MatchedVerlet
   LubricantParameters lubricant_;
   double oil_temperature_K_ = 0.0;
