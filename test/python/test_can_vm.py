@@ -195,7 +195,11 @@ def test_cycle_times_counters_and_crcs_on_the_bus(vm):
         cycle = db.get_message_by_frame_id(frame_id).cycle_time / 1000.0
         # In model time the cadence is exact: no more frames than the run's model time makes
         # (the cam states' model times, below, one by one; the counts from below: test_every_signal).
-        assert len(frames) <= c["model_time"] / cycle + 2, hex(frame_id)
+        # The status frame also goes on by the wall clock, one per 1.5 cycles, while no samples
+        # flow (CanBridge: paused, held, stalled): a VM stalled at its start sent 32 in a run of
+        # 2.04 s model time (22 by model time).
+        stalled = c["wall"] / (1.5 * cycle) if frame_id == 0x1F0 else 0.0
+        assert len(frames) <= c["model_time"] / cycle + stalled + 2, hex(frame_id)
         # On the VM's wall clock the frames come at the cycle time stretched by however far the
         # emulated CPU falls behind, at most (15 % allowed for the uneven pace); and where a tick
         # ran late the loop catches up at up to twice the pace (PacedOptions::max_catch_up): a
