@@ -142,7 +142,7 @@ add_dependencies(comparison_node ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(valvetrain
   src/cli/main.cpp src/cli/arguments.cpp src/cli/check_command.cpp src/cli/simulate_command.cpp
   src/cli/modes_command.cpp
-  src/cli/engine_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/bench_stub_command.cpp src/cli/can_arguments.cpp
+  src/cli/engine_arguments.cpp src/cli/reduction_arguments.cpp src/cli/candump_sink.cpp src/cli/run_command.cpp src/cli/bench_stub_command.cpp src/cli/can_arguments.cpp
   src/cli/bus_load_command.cpp src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/sensors_command.cpp
   src/cli/simulate_on_recording.cpp)
 target_compile_definitions(valvetrain PRIVATE VT_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")

@@ -1,5 +1,6 @@
 #include "arguments.h"
 #include "engine_arguments.h"
+#include "reduction_arguments.h"
 #include "commands.h"
 #include "valvetrain_hil/config/engine_loader.h"
 #include "valvetrain_hil/model/engine_structure.h"
@@ -71,12 +72,7 @@ int realtime_modes(const Arguments& args, const config::LoadedEngine& loaded,
                    const std::vector<std::string>& active) {
   const auto& engine = loaded.engine;
   model::RealtimeModelOptions o;
-  o.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(o.cutoff_hz);
-  if (const auto support = args.number("--shaft-support", -HUGE_VAL)) {
-    if (!(*support >= 1.0))
-      throw UsageError("--shaft-support " + *args.value("--shaft-support") + ": expected 1 or more (1: no support modes)");
-    o.shaft_support_factor = *support;
-  }
+  apply_reduction_arguments(args, o);
   std::unique_ptr<model::RealtimeModel> rt;
   try {
     rt = std::make_unique<model::RealtimeModel>(engine, active, model::SpeedProfile::constant(0.0), o);

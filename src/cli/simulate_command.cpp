@@ -1,5 +1,6 @@
 #include "arguments.h"
 #include "engine_arguments.h"
+#include "reduction_arguments.h"
 #include "commands.h"
 #include "valvetrain_hil/analysis/run_summary.h"
 #include "valvetrain_hil/config/engine_loader.h"
@@ -152,15 +153,10 @@ int run_simulate(const std::vector<std::string>& argv) {
   }
   settings.relative_tolerance = args.number("--rtol", 0.0).value_or(1e-6);
   settings.fixed_step_s = args.number("--fixed-step", 0.0).value_or(1e-6);
-  realtime.cutoff_hz = args.number("--cutoff-hz", 0.0).value_or(realtime.cutoff_hz);
+  apply_reduction_arguments(args, realtime);
   if (const auto window = args.number("--opening-window", -HUGE_VAL)) {
     if (*window < 0.0) throw UsageError("--opening-window " + *args.value("--opening-window") + ": expected 0 or more seconds");
     realtime.opening_window_s = *window;
-  }
-  if (const auto support = args.number("--shaft-support", -HUGE_VAL)) {
-    if (!(*support >= 1.0))
-      throw UsageError("--shaft-support " + *args.value("--shaft-support") + ": expected 1 or more (1: no support modes)");
-    realtime.shaft_support_factor = *support;
   }
   if (const auto impacts = args.value("--seat-impacts")) {
     if (*impacts != "bounce" && *impacts != "plastic")

@@ -352,8 +352,11 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   double high = 0.0, high_support = 0.0;
   for (const auto* list : {&retained_.element_hz, &retained_.torsion_hz})
     for (double f : *list) high = std::max(high, f);
-  for (const auto* list : {&retained_.bending_y_hz, &retained_.bending_z_hz})  // support modes from fc on
-    for (double f : *list) (f < fc ? high : high_support) = std::max(f < fc ? high : high_support, f);
+  for (const auto* list : {&retained_.bending_y_hz, &retained_.bending_z_hz})
+    for (double f : *list) {
+      double& top = f < fc ? high : high_support;  // support modes from fc on, as support_
+      top = std::max(top, f);
+    }
   for (const auto& el : elements_)
     for (const auto& b : el.bases) high = std::max(high, b->highest_retained_hz());
   retained_.highest_hz = high;
