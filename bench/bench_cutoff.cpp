@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   for (double f : f_ref) peak = std::max(peak, std::abs(f));
   std::printf("%10s %8s %12s %12s %14s\n", "cutoff_Hz", "coords", "step_us", "RTF(8 el.)", "force_rms_err");
   nlohmann::json rows = nlohmann::json::array();
-  for (const double fc : {2000.0, 2500.0, 3000.0, 4000.0, 6000.0, 8000.0}) {
+  for (const double fc : {1500.0, 2000.0, 2500.0, 3000.0, 4000.0, 6000.0, 8000.0}) {
     model::RealtimeModelOptions o;
     o.cutoff_hz = fc;
     try {

@@ -56,9 +56,10 @@ Sample reference_start(const EngineParameters& e, const std::vector<std::string>
 
 /// Samples at 20 kHz over `revolutions` cam revolutions; only the last one is kept.
 std::vector<Sample> last_revolution(runtime::ModelKind kind, const EngineParameters& e,
-                                    const std::vector<std::string>& active, double rpm, int revolutions) {
+                                    const std::vector<std::string>& active, double rpm, int revolutions,
+                                    const RealtimeModelOptions& options = {}) {
   const double omega = rpm * M_PI / 30, rate = 20000, period = 2 * M_PI / omega;
-  auto sim = runtime::make_simulation(kind, e, active, SpeedProfile::constant(omega, 0.0), solver::Settings());
+  auto sim = runtime::make_simulation(kind, e, active, SpeedProfile::constant(omega, 0.0), solver::Settings(), options);
   const int n = static_cast<int>(std::lround(revolutions * period * rate));
   const int keep_from = static_cast<int>(std::lround((revolutions - 1) * period * rate));
   std::vector<Sample> out;
@@ -208,6 +209,24 @@ TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {
   EXPECT_LT(film_pointwise, 0.08);  // measured 6.4 %: a regression guard
   EXPECT_LT(std::abs(defl), 0.05);
   EXPECT_LT(std::abs(phi), 0.05);
+}
+
+TEST(RealtimeModel, BelowTwoKilohertzTheSeatedCamContactIsHeldAndTheRunHoldsTheReference) {
+  // At 1.5 kHz the seated base keeps no mode of the tappet side on the cam, whose contact is
+  // then held closed (ReducedElement::held_closed); before, In.2 went non-finite here at
+  // 0.047 s, where its valve seats. Measured: peak force -1.3 %, film RMS +2.6 %.
+  const auto e = engine();
+  RealtimeModelOptions o;
+  o.cutoff_hz = 1500.0;
+  const auto ref = last_revolution(runtime::ModelKind::Reference, e, {"In.2"}, 700, 2);
+  const auto rt = last_revolution(runtime::ModelKind::Realtime, e, {"In.2"}, 700, 2, o);
+  ASSERT_EQ(rt.size(), ref.size());
+  const double fn = peak(rt, 0, &ElementSample::normal_force_N) / peak(ref, 0, &ElementSample::normal_force_N) - 1;
+  const double film = film_rms_ratio(rt, ref, 0) - 1;
+  std::printf("In.2 700 r/min, 1.5 kHz cut-off: peak normal force %+.2f %%, film RMS %+.2f %%\n", 100 * fn, 100 * film);
+  for (const auto& s : rt) ASSERT_TRUE(std::isfinite(s.elements[0].normal_force_N));
+  EXPECT_LT(std::abs(fn), 0.03);
+  EXPECT_LT(std::abs(film), 0.05);
 }
 
 TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSample) {

@@ -96,6 +96,39 @@ TEST(ReducedElement, WithEveryModeItReproducesTheReferenceElement) {
   EXPECT_NEAR(peak_red / peak_ref, 1.0, 0.005);
 }
 
+TEST(ReducedElement, AContactTheRetainedModesDoNotShareIsHeldClosedAndStaysFinite) {
+  // Below 2 kHz the seated base keeps no mode of the tappet side on the cam: the cam contact's
+  // flexibility is all in the dropped modes (k R = 1 to six digits), so no force balances it
+  // open and the Newton's Jacobian is singular (the real-time model went non-finite at 1.3 to
+  // 1.7 kHz). Such a contact is held closed; at the default cut-off none is.
+  const auto e = rigid_shaft();
+  for (const bool seated : {false, true})
+    for (int j = 0; j < ReducedElement::kContacts; ++j)
+      EXPECT_FALSE(ReducedElement(e.valve_trains[2], 4000.0, seated, true).held_closed(j)) << seated << " " << j;
+  const ReducedElement low(e.valve_trains[2], 1500.0, /*seated_base=*/true, /*seat_by_impact=*/true);
+  ASSERT_TRUE(low.held_closed(0));
+  EXPECT_FALSE(low.held_closed(2));
+  const Eigen::VectorXd eta = low.equilibrium(0.0), zero = Eigen::VectorXd::Zero(low.modes());
+  Eigen::VectorXd acc(low.modes());
+  // The tappet side, massless in the retained coordinates but for the dropped modes' inertia
+  // on the input, follows the cam under the rocker return spring's preload (in line from
+  // pushrod to cam), wherever the cam is.
+  const double preload = e.valve_trains[2].rocker.return_preload_N;
+  for (const double u : {-20e-6, 20e-6}) {
+    const auto f = low.evaluate(eta.data(), zero.data(), u, 0.0, 0.0, acc.data());
+    EXPECT_NEAR(f.contact_N[0], preload, 1e-6 * preload) << u;
+  }
+  // The cam accelerating away faster than the preload can make that inertia follow: the linear
+  // prediction opens the contact. It stays finite, carries no pull, and no correction.
+  for (const double u_ddot : {-2e3, 2e3}) {
+    const auto f = low.evaluate(eta.data(), zero.data(), 0.0, 0.0, u_ddot, acc.data());
+    EXPECT_TRUE(acc.allFinite()) << u_ddot;
+    EXPECT_TRUE(f.correction_N.allFinite()) << u_ddot;
+    EXPECT_EQ(f.correction_N[0], 0.0) << u_ddot;
+    EXPECT_GE(f.contact_N[0], 0.0) << u_ddot;
+  }
+}
+
 TEST(ReducedElement, StaticEquilibriumHoldsTheValveOnItsSeatThroughTheLashTakeUp) {
   // The real-time model's quasi-static start solves each element's statics in the base of its
   // seat's state. With the valve seated and the lash closing, the balance switches contact

@@ -102,9 +102,13 @@ void mtv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.
 /// ReducedElement's contacts by index, for messages.
 constexpr const char* kContact[ReducedElement::kContacts] = {"cam-tappet", "rocker-valve", "valve seat"};
 
-void cutoff_check(int modes, double cutoff_hz, const char* what) {
-  if (modes < 1)
-    throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) + " Hz keeps no " + what + " mode");
+void cutoff_check(int modes, const std::vector<double>& hz, double cutoff_hz, const char* what) {
+  if (modes < 1) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "cut-off %g Hz keeps no %s mode (the lowest is at %.0f Hz)", cutoff_hz, what,
+                  hz.empty() ? 0.0 : *std::min_element(hz.begin(), hz.end()));
+    throw std::invalid_argument(msg);
+  }
 }
 }  // namespace
 
@@ -234,9 +238,9 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   }
   s.torsion.build(tm, tk, tc, fc, cam_t_dofs, tors_node_dof);
   s.torsion.inertia_load = -(s.torsion.shapes.transpose() * tm.diagonal());
-  cutoff_check(static_cast<int>(std::count_if(s.y.hz.begin(), s.y.hz.end(), [&](double f) { return f < fc; })), fc,
-               "camshaft bending");
-  cutoff_check(s.torsion.modes, fc, "camshaft torsion");
+  cutoff_check(static_cast<int>(std::count_if(s.y.hz.begin(), s.y.hz.end(), [&](double f) { return f < fc; })),
+               s.y.hz, fc, "camshaft bending");
+  cutoff_check(s.torsion.modes, s.torsion.hz, fc, "camshaft torsion");
   s.y.residual_lagged = s.y.residual;
   s.y.residual_lagged.diagonal().setZero();
   s.z.residual_lagged = s.z.residual;
@@ -707,7 +711,7 @@ bool RealtimeModel::step(double h) {
                    " force " + std::to_string(el.forces.contact_N[j]) + " N at t = " + std::to_string(t_) +
                    " s, over 100 kN (unstable, or an input far outside the engine's: its speed, its "
                    "configuration; cut-off " + std::to_string(static_cast<int>(options_.cutoff_hz)) +
-                   " Hz, measured stable on the default engine from 2 to 8 kHz at 700-1100 r/min: README, \"Two models\")";
+                   " Hz, measured stable on the default engine from 1.05 to 8 kHz at 700-1100 r/min: README, \"Two models\")";
         return false;
       }
   // A contact between steel parts compresses by microns (7 um at this engine's peak cam force):
@@ -870,7 +874,7 @@ void RealtimeModel::reset(double t0) {
       std::snprintf(msg, sizeof msg,
                     "the real-time model's quasi-static start does not converge at a %.0f Hz cut-off with %zu "
                     "element(s) (the shaft/element alternation, full and half corrections, still moves %.3g after "
-                    "100 iterations); measured to start at 2-8 kHz on the default engine (README, \"Two models\")",
+                    "100 iterations); measured to start at 1.05-8 kHz on the default engine (README, \"Two models\")",
                     options_.cutoff_hz, elements_.size(), change);
       throw std::runtime_error(msg);
     }

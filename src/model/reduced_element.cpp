@@ -2,7 +2,9 @@
 
 #include "modal_kernels.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -40,10 +42,12 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   k_ct_ = full_.connections()[ValveTrainElement::kCamTappet].stiffness;
   c_ct_ = full_.connections()[ValveTrainElement::kCamTappet].damping;
   basis_ = modal_reduction(m, k, cutoff_hz, b);
-  if (modes() > kMaxModes)
-    throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) + " Hz keeps " +
-                                std::to_string(modes()) + " modes of a valve train, more than the " +
-                                std::to_string(kMaxModes) + " the real-time model holds");
+  if (modes() > kMaxModes) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "cut-off %g Hz keeps %d modes of a valve train, more than the %d the real-time model holds",
+                  cutoff_hz, modes(), kMaxModes);
+    throw std::invalid_argument(msg);
+  }
   const Eigen::MatrixXd& phi = basis_.shapes;
   shapes_ = phi;
   phi_t_b_ = phi.transpose() * b;
@@ -76,6 +80,8 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   res_inertia_ = b.transpose() * g_res_inertia_;
   valve_input_accel_ = g_res_input_[ValveTrainElement::kValveLower] * k_ct_;
   residual_ = basis_.residual_flexibility;
+  for (int j = 0; j < kContacts; ++j)
+    held_[j] = in_base_[j] && 1.0 - laws_[j].stiffness_N_m * residual_(j, j) < kHeldShare;
   res_const_ = b.transpose() * g_res_const_;
   res_input_ = b.transpose() * g_res_input_;
   valve_row_ = phi.row(ValveTrainElement::kValveLower).transpose();
@@ -124,9 +130,15 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     const Eigen::Vector3d d = Eigen::Vector3d(d_lin[0], d_lin[1], d_lin[2]) - residual_ * g;
     Eigen::Vector3d res, slope;
     for (int j = 0; j < kContacts; ++j) {
-      const ContactForce cf = j == 2 && !seat_law_ ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
       // The base model's linear spring acts on a.q (+ the cam input), without the gap.
       const double lin = in_base_[j] ? laws_[j].stiffness_N_m * (d[j] + gap_[j]) + laws_[j].damping_Ns_m * rate[j] : 0.0;
+      if (held_[j]) {  // the base's spring as it is: no correction
+        out.contact_N[j] = std::max(lin, 0.0);
+        res[j] = g[j];
+        slope[j] = 0.0;
+        continue;
+      }
+      const ContactForce cf = j == 2 && !seat_law_ ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
       const double dlin = in_base_[j] ? laws_[j].stiffness_N_m : 0.0;
       out.contact_N[j] = cf.force_N;
       res[j] = g[j] - (cf.force_N - lin);
@@ -134,8 +146,9 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     }
     out.compression_m = d;
     if (res.lpNorm<Eigen::Infinity>() < tolerance_N) break;  // the warm start often is the answer
-    // J = I + diag(slope) R; a 3x3 inverse in closed form (cheaper than a pivoting LU, and J
-    // is far from singular: R is a flexibility, slope a stiffness change, I + S R > 0).
+    // J = I + diag(slope) R; a 3x3 inverse in closed form (cheaper than a pivoting LU). An open
+    // base contact's diagonal is 1 - k R_jj: singular only for a contact held_closed(), which
+    // keeps slope 0.
     const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
     g -= jac.inverse() * res;
   }

@@ -91,6 +91,16 @@ class ReducedElement {
                  bool seat_by_impact = false);
   bool seated_base() const { return in_base_[2]; }
 
+  /// A base contact whose flexibility the retained modes do not share (1 - k R_jj below
+  /// kHeldShare: at cut-offs below 2 kHz, the cam contact of the seated base, where the
+  /// tappet side's only mode on it is dropped). Its opening would leave the parts on either
+  /// side with no inertia in the retained coordinates: no force satisfies the balance (its
+  /// Jacobian is singular, the run went non-finite), so the contact is held closed and its
+  /// force is the base's spring, reported clipped at zero. The tappet then does not leave
+  /// the cam there: what such a cut-off gives up.
+  bool held_closed(int contact) const { return held_[contact]; }
+  static constexpr double kHeldShare = 1e-4;
+
   // With seat_by_impact the open base has no seat spring (RealtimeModel::seat_contacts): through
   // the residual it would be a stiff mode (~6 kHz at any cut-off) in the retained coordinates,
   // which sets the step and rings on after seating.
@@ -195,6 +205,7 @@ class ReducedElement {
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
   bool seat_law_ = true;  // false: the open base's seat acts by impacts only
+  bool held_[kContacts] = {false, false, false};  // held_closed()
   ModalVector valve_row_;
   ModalVector valve_row_damping_, valve_row_stiffness_;  // -row .* c_ii, row .* w_i^2
 };
