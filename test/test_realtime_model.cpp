@@ -175,18 +175,20 @@ double worst_linearised_mode_difference(const std::vector<std::string>& active) 
 }  // namespace
 
 TEST(RealtimeModel, LinearisedModesMatchTheReferenceBelowTheCutOff) {
-  // The 1 %: measured 0.19 % (0.83 % before the shaft's support modes; 1.5 % before the
-  // element's dropped inertia rode on the shaft at the cam: the shaft-element modes near 1.05
-  // and 1.28 kHz were high).
+  // The 1 %: measured 0.17 % (0.19 % before the shaft's share of the input's
+  // acceleration had its dropped-mode inertia matched at half the cut-off; 0.83 % before the
+  // shaft's support modes; 1.5 % before the element's dropped inertia rode on the shaft at the
+  // cam: the shaft-element modes near 1.05 and 1.28 kHz were high).
   EXPECT_LT(worst_linearised_mode_difference({"In.2"}), 0.01);
 }
 
-TEST(RealtimeModel, LinearisedModesWithEveryElementHoldTheirMeasuredLevel) {
-  // All eight: measured 1.05 % (the reference's 3825 Hz mode at 3865 Hz), against 3.6 % with the
-  // shaft's static residual alone above the cut-off (RealtimeModelOptions::shaft_support_factor:
-  // the coupled shaft-element modes at 3.2 and 3.5 kHz were 3.6 and 3.1 % high). The issue's
-  // 1 % is not met; the level is held.
-  EXPECT_LT(worst_linearised_mode_difference(engine().active_elements), 0.011);
+TEST(RealtimeModel, LinearisedModesWithEveryElementMatchTheReferenceBelowTheCutOff) {
+  // All eight, the 1 %: measured 0.81 % (the reference's 3305 Hz mode at 3332 Hz). With
+  // the dropped modes' inertia to first order only (ReducedElement::kInertiaMatchFraction) the
+  // reference's 3825 Hz mode came at 3865 Hz, 1.05 %; with the shaft's static residual alone
+  // above the cut-off 3.6 % (RealtimeModelOptions::shaft_support_factor: the coupled
+  // shaft-element modes at 3.2 and 3.5 kHz were 3.6 and 3.1 % high).
+  EXPECT_LT(worst_linearised_mode_difference(engine().active_elements), 0.01);
 }
 
 TEST(RealtimeModel, OneElementAt700RpmHoldsTheReferencesForcesFilmAndShaft) {

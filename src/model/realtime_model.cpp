@@ -142,6 +142,7 @@ struct RealtimeModel::ElementMotion {
   CamTappetResult<double> lub{};
   CamLift lift;
   double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
+  double u_ddot_shaft = 0;  // the shaft's share of u_ddot (ReducedElement::evaluate)
   // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
   bool engaged = true;
   double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
@@ -291,7 +292,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
     for (int b = 0; b < 2; ++b) {
-      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1, /*seat_by_impact=*/true);
+      el.bases[b] = std::make_unique<ReducedElement>(p, fc * (getenv("VT_EL_F") ? atof(getenv("VT_EL_F")) : 1.0), b == 1, /*seat_by_impact=*/true);
       const ReducedElement& rm = *el.bases[b];
       el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
                                                 rm.displacement(ValveTrainElement::kValveLower),
@@ -482,11 +483,13 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     // diverged at cut-offs of 0.8 and 1.5 kHz (measured), and its lobe is on the base circle.
     el.u_ddot = quasi_static_ ? 0.0 : el.lift.pseudo_accel_m_rad2 * el.w_local * el.w_local +
                                           el.lift.velocity_m_rad * drive.accel_rad_s2;
-    if (el.base == 0) el.u_ddot += el.cos_a * s.wy_accel[j] + el.sin_a * s.wz_accel[j];
+    el.u_ddot_shaft = el.base == 0 ? el.cos_a * s.wy_accel[j] + el.sin_a * s.wz_accel[j] : 0.0;
+    el.u_ddot += el.u_ddot_shaft;
     el.forces = coupling_only
                     ? el.model->coupling(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset,
-                                         stiffness_in_kicks_, el.forces)
-                    : el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces);
+                                         stiffness_in_kicks_, el.forces, el.u_ddot_shaft)
+                    : el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces,
+                                         ReducedElement::kNewtonTolerance_N, el.u_ddot_shaft);
     const double fn = el.forces.contact_N[0];
     el.lub.normal_force = fn;
     cam_tappet_lubrication<double>(el.contact, el.lift.lift_m, el.lift.velocity_m_rad,
@@ -592,7 +595,8 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
   double* a = a_.data() + off;
   std::fill(a, a + el.slots, 0.0);
   // The new base's coupling accelerations at the projected state: the next step's first kick.
-  el.forces = el.model->coupling(x, v, el.u, el.u_dot, el.u_ddot, a, stiffness_in_kicks_, ReducedElement::Forces());
+  el.forces = el.model->coupling(x, v, el.u, el.u_dot, el.u_ddot, a, stiffness_in_kicks_, ReducedElement::Forces(),
+                                 el.u_ddot_shaft);
   if (project) {
     el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     el.seat_impulse_m_s += probe[Element::kValveVel];
@@ -625,7 +629,7 @@ void RealtimeModel::seat_contacts(double h) {
         el.model->add_valve_impulse(v_.data() + off, change);
         el.seat_impulse_m_s += change;
         el.forces = el.model->coupling(x_.data() + off, v_.data() + off, el.u, el.u_dot, el.u_ddot, a_.data() + off,
-                                       stiffness_in_kicks_, el.forces);
+                                       stiffness_in_kicks_, el.forces, el.u_ddot_shaft);
         continue;
       }
     }

@@ -70,7 +70,25 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   g_res_input_ = k_ldlt.solve(e_t) - phi_l * (phi.transpose() * e_t);
   const Eigen::MatrixXd g_res = k_ldlt.solve(Eigen::MatrixXd::Identity(n, n)) - phi_l * phi.transpose();
   const Eigen::VectorXd psi = g_res_input_ * k_ct_;  // dropped modes' static share per unit u
+  // Their inertia on it, to first order in w^2: -G_res M psi u''. The shaft's vibration at the
+  // cam lies near the cut-off, where that is a third short of the dropped modes' dynamic share
+  // (the tappet on its cam, 6.6 kHz, at 3.8 kHz: 1 / (1 - 0.34); the eight-element
+  // shaft-element mode there was 1.05 % high): for the shaft's share of u'' each dropped mode
+  // d's term is matched at w0 instead, phi_d phi_d^T / (w_d^2 (w_d^2 - w0^2)), exact at w0 and
+  // at rest (kInertiaMatchFraction). The cam profile's share, its harmonics far below, keeps
+  // the first order (matched too, the eight-element peaks rose: In.1 at 1100 r/min +4.0 ->
+  // +6.5 %, measured).
   g_res_inertia_ = -(g_res * (m * psi));
+  {
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> all(k, m);
+    const double w0 = 2 * M_PI * kInertiaMatchFraction * cutoff_hz;
+    Eigen::MatrixXd matched = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index d = modes(); d < n; ++d) {
+      const double w2 = all.eigenvalues()[d];
+      matched += all.eigenvectors().col(d) * all.eigenvectors().col(d).transpose() / (w2 * (w2 - w0 * w0));
+    }
+    res_inertia_shaft_ = b.transpose() * (-(matched * (e_t * k_ct_)) - g_res_inertia_);
+  }
   // The dropped modes' quasi-static velocity psi u' is damped too (C is not proportional):
   // its force loads the retained modes and, through the residual, the contacts. Without it
   // the force is ~8 % low on the opening flank and high on the closing one (measured).
@@ -91,23 +109,24 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
 
 ReducedElement::Forces ReducedElement::evaluate(const double* eta, const double* eta_dot, double u,
                                                 double u_dot, double u_ddot, double* eta_ddot,
-                                                const Forces& warm, double tolerance_N) const {
-  return evaluate_impl<true, true>(eta, eta_dot, u, u_dot, u_ddot, eta_ddot, warm, tolerance_N);
+                                                const Forces& warm, double tolerance_N, double u_ddot_shaft) const {
+  return evaluate_impl<true, true>(eta, eta_dot, u, u_dot, u_ddot, eta_ddot, warm, tolerance_N, u_ddot_shaft);
 }
 
 ReducedElement::Forces ReducedElement::coupling(const double* eta, const double* eta_dot, double u,
                                                 double u_dot, double u_ddot, double* coupling,
-                                                bool with_own_stiffness, const Forces& warm) const {
-  return with_own_stiffness
-             ? evaluate_impl<true, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm, kNewtonTolerance_N)
-             : evaluate_impl<false, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm, kNewtonTolerance_N);
+                                                bool with_own_stiffness, const Forces& warm, double u_ddot_shaft) const {
+  return with_own_stiffness ? evaluate_impl<true, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm,
+                                                         kNewtonTolerance_N, u_ddot_shaft)
+                            : evaluate_impl<false, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm,
+                                                          kNewtonTolerance_N, u_ddot_shaft);
 }
 
 template <bool kOwnStiffness, bool kOwnDamping>
 ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const double* eta_dot,
                                                      double u, double u_dot, double u_ddot,
                                                      double* eta_ddot, const Forces& warm,
-                                                     double tolerance_N) const {
+                                                     double tolerance_N, double u_ddot_shaft) const {
   // Plain loops over the modes: at a dozen modes Eigen's dynamic-size products cost more in
   // dispatch than in arithmetic (perf: they were half of the step).
   const int m = modes();
@@ -117,7 +136,7 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
   double d_lin[kContacts], rate[kContacts];
   kernels::contact_projections(bt, m, eta, eta_dot, d_lin, rate);
   for (int j = 0; j < kContacts; ++j) {
-    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot + input_coeff_[j] * u +
+    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot + res_inertia_shaft_[j] * u_ddot_shaft + input_coeff_[j] * u +
                 res_damping_[j] * u_dot;
     rate[j] += (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
   }

@@ -100,6 +100,12 @@ class ReducedElement {
   /// the cam there: what such a cut-off gives up.
   bool held_closed(int contact) const { return held_[contact]; }
   static constexpr double kHeldShare = 1e-4;
+  /// The dropped modes' inertia on the shaft's share of the cam input is matched at this
+  /// fraction of the cut-off (and at rest). Measured on the default engine, eight elements, 4 kHz (largest mode
+  /// difference below the cut-off; the 3825 Hz shaft-element mode): 0 (first order) 1.05 %,
+  /// 0.375 0.90 %, 0.5 0.81 % (0.78 %), 0.625 0.81 % (0.62 %; the 2.1 kHz mode then -0.56 %),
+  /// 0.875 1.36 % (the lower modes' share overstated).
+  static constexpr double kInertiaMatchFraction = 0.5;
 
   // With seat_by_impact the open base has no seat spring (RealtimeModel::seat_contacts): through
   // the residual it would be a stiff mode (~6 kHz at any cut-off) in the retained coordinates,
@@ -127,15 +133,19 @@ class ReducedElement {
   /// inertia is kept to first order (the next term of (K - w^2 M)^-1 over the dropped modes:
   /// -G_res M G_res e_t k u''); without it the tappet's and pushrod's mass, which the retained
   /// modes carry only in part, is lost: measured, 15 % too little force drop at the nose.
+  ///
+  /// `u_ddot_shaft`: the share of u_ddot that is the shaft's acceleration at the cam, whose
+  /// dropped-mode inertia is matched at kInertiaMatchFraction of the cut-off.
   Forces evaluate(const double* eta, const double* eta_dot, double u, double u_dot,
                   double u_ddot, double* eta_ddot, const Forces& warm = Forces(),
-                  double tolerance_N = kNewtonTolerance_N) const;
+                  double tolerance_N = kNewtonTolerance_N, double u_ddot_shaft = 0.0) const;
 
   /// As evaluate(), without each mode's own damping (-c_ii eta_i') and, unless
   /// with_own_stiffness, its own stiffness (-w_i^2 eta_i): the accelerations for a scheme that
   /// integrates those exactly (modal_flow.h).
   Forces coupling(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
-                  double* coupling, bool with_own_stiffness, const Forces& warm = Forces()) const;
+                  double* coupling, bool with_own_stiffness, const Forces& warm = Forces(),
+                  double u_ddot_shaft = 0.0) const;
   /// Each mode's own stiffness w_i^2 and damping c_ii.
   const ModalVector& modal_stiffness() const { return omega2_; }
   ModalVector modal_damping_diagonal() const { return modal_damping_.diagonal(); }
@@ -184,7 +194,7 @@ class ReducedElement {
   ModalByContact phi_t_b_;        // Phi^T B (m x 3)
   template <bool kOwnStiffness, bool kOwnDamping>
   Forces evaluate_impl(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
-                       double* eta_ddot, const Forces& warm, double tolerance_N) const;
+                       double* eta_ddot, const Forces& warm, double tolerance_N, double u_ddot_shaft) const;
 
   ModalMatrix modal_damping_;     // Phi^T C Phi (symmetric)
   ModalMatrix modal_damping_coupling_;  // the same without its diagonal
@@ -200,6 +210,7 @@ class ReducedElement {
   Eigen::MatrixXd g_res_b_;        // G_res B (n x 3)
   Eigen::VectorXd g_res_const_, g_res_input_;  // G_res f_const, G_res e_t (n)
   Eigen::VectorXd g_res_inertia_;  // -G_res M G_res e_t k (n)
+  Eigen::Vector3d res_inertia_shaft_;  // at the contacts, per unit of the shaft's u'': matched minus first order
   double valve_input_accel_ = 0.0;  // valve's quasi-static acceleration per unit u
   double k_ct_ = 0, c_ct_ = 0;
   ContactLaw laws_[kContacts];
