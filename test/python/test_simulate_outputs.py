@@ -199,7 +199,7 @@ def test_unknown_element_and_bad_output_name(tmp_path):
 def test_a_real_time_model_beyond_its_range_is_an_error_not_a_result(tmp_path):
     """A contact force over 100 kN (some 80 times this engine's peak) stops the run with exit 2
     naming the element, the contact and the time, and writes nothing. Since the seated base
-    (README, "Two models") no cut-off from 2 to 8 kHz goes unstable on the default engine, so
+    (README, "Two models") no cut-off from 1.05 to 8 kHz goes unstable on the default engine, so
     the input is what goes beyond: the cam at 10000 r/min, 9 times its rated speed."""
     out = tmp_path / "run.csv"
     p = run_valvetrain("simulate", CONFIG, "--model", "realtime", "--active", "In.2", "--cam-rpm", 10000,
