@@ -126,6 +126,7 @@ TEST(ReducedElement, AContactTheRetainedModesDoNotShareIsHeldClosedAndStaysFinit
     EXPECT_TRUE(f.correction_N.allFinite()) << u_ddot;
     EXPECT_EQ(f.correction_N[0], 0.0) << u_ddot;
     EXPECT_GE(f.contact_N[0], 0.0) << u_ddot;
+    if (u_ddot < 0.0) EXPECT_EQ(f.contact_N[0], 0.0) << "the cam accelerating away opens it";
   }
 }
 

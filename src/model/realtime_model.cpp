@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
@@ -292,7 +293,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
     for (int b = 0; b < 2; ++b) {
-      el.bases[b] = std::make_unique<ReducedElement>(p, fc * (getenv("VT_EL_F") ? atof(getenv("VT_EL_F")) : 1.0), b == 1, /*seat_by_impact=*/true);
+      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1, /*seat_by_impact=*/true);
       const ReducedElement& rm = *el.bases[b];
       el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
                                                 rm.displacement(ValveTrainElement::kValveLower),
@@ -592,6 +593,10 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
   el.base = base;
   el.model = el.bases[base].get();
   load_base(el);
+  // The first kick keeps the old base's input acceleration, onto the seated base too, whose
+  // evaluations leave out the shaft's share (evaluate): taken out here as well, In.2's peak
+  // force at 700 r/min with eight elements went from +4.3 +- 0.3 to +4.8 +- 0.2 % and the
+  // 1100 r/min bending from 7 of 8 elements within 5 % to 4 (make fidelity, measured).
   double* a = a_.data() + off;
   std::fill(a, a + el.slots, 0.0);
   // The new base's coupling accelerations at the projected state: the next step's first kick.

@@ -70,14 +70,15 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   g_res_input_ = k_ldlt.solve(e_t) - phi_l * (phi.transpose() * e_t);
   const Eigen::MatrixXd g_res = k_ldlt.solve(Eigen::MatrixXd::Identity(n, n)) - phi_l * phi.transpose();
   const Eigen::VectorXd psi = g_res_input_ * k_ct_;  // dropped modes' static share per unit u
-  // Their inertia on it, to first order in w^2: -G_res M psi u''. The shaft's vibration at the
-  // cam lies near the cut-off, where that is a third short of the dropped modes' dynamic share
-  // (the tappet on its cam, 6.6 kHz, at 3.8 kHz: 1 / (1 - 0.34); the eight-element
-  // shaft-element mode there was 1.05 % high): for the shaft's share of u'' each dropped mode
-  // d's term is matched at w0 instead, phi_d phi_d^T / (w_d^2 (w_d^2 - w0^2)), exact at w0 and
-  // at rest (kInertiaMatchFraction). The cam profile's share, its harmonics far below, keeps
-  // the first order (matched too, the eight-element peaks rose: In.1 at 1100 r/min +4.0 ->
-  // +6.5 %, measured).
+  // Their inertia on it, to first order in w^2: -G_res M psi u'' (sum over the dropped modes d
+  // of phi_d phi_d^T / w_d^4). The shaft's vibration at the cam lies near the cut-off, where a
+  // dropped mode's dynamic share is 1 / (1 - w^2 / w_d^2) times that (the tappet on its cam,
+  // 6.6 kHz, at 3.8 kHz: 1.5; the eight-element shaft-element mode there came 1.05 % high).
+  // For the shaft's share of u'' each term is taken at w0 instead, phi_d phi_d^T /
+  // (w_d^2 (w_d^2 - w0^2)): exact at w0 and at rest, more of that share near the cut-off, the
+  // lower modes' overstated the more the higher w0 (kInertiaMatchFraction, chosen by the
+  // modes it gives). The cam profile's share, its harmonics far below, keeps the first order
+  // (matched too, the eight-element peaks rose: In.1 at 1100 r/min +4.0 -> +6.5 %, measured).
   g_res_inertia_ = -(g_res * (m * psi));
   {
     const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> all(k, m);
@@ -99,7 +100,7 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   valve_input_accel_ = g_res_input_[ValveTrainElement::kValveLower] * k_ct_;
   residual_ = basis_.residual_flexibility;
   for (int j = 0; j < kContacts; ++j)
-    held_[j] = in_base_[j] && 1.0 - laws_[j].stiffness_N_m * residual_(j, j) < kHeldShare;
+    held_[j] = in_base_[j] && 1.0 - laws_[j].stiffness_N_m * residual_(j, j) < kHeldRetainedShare;
   res_const_ = b.transpose() * g_res_const_;
   res_input_ = b.transpose() * g_res_input_;
   valve_row_ = phi.row(ValveTrainElement::kValveLower).transpose();
@@ -136,8 +137,8 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
   double d_lin[kContacts], rate[kContacts];
   kernels::contact_projections(bt, m, eta, eta_dot, d_lin, rate);
   for (int j = 0; j < kContacts; ++j) {
-    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot + res_inertia_shaft_[j] * u_ddot_shaft + input_coeff_[j] * u +
-                res_damping_[j] * u_dot;
+    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot +
+                res_inertia_shaft_[j] * u_ddot_shaft + input_coeff_[j] * u + res_damping_[j] * u_dot;
     rate[j] += (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
   }
   // Corrections g (actual force minus the base model's linear force) from
@@ -166,8 +167,9 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
     out.compression_m = d;
     if (res.lpNorm<Eigen::Infinity>() < tolerance_N) break;  // the warm start often is the answer
     // J = I + diag(slope) R; a 3x3 inverse in closed form (cheaper than a pivoting LU). An open
-    // base contact's diagonal is 1 - k R_jj: singular only for a contact held_closed(), which
-    // keeps slope 0.
+    // base contact's diagonal is 1 - k R_jj, 0 for a contact held_closed() (which keeps slope
+    // 0); base contacts open together, det(I - K R) over them (measured >= 6.8e-7 at 1.05-8 kHz on
+    // the default engine; a non-finite step is reported, RealtimeModel::step).
     const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
     g -= jac.inverse() * res;
   }

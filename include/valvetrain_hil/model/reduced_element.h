@@ -92,19 +92,22 @@ class ReducedElement {
   bool seated_base() const { return in_base_[2]; }
 
   /// A base contact whose flexibility the retained modes do not share (1 - k R_jj below
-  /// kHeldShare: at cut-offs below 2 kHz, the cam contact of the seated base, where the
-  /// tappet side's only mode on it is dropped). Its opening would leave the parts on either
-  /// side with no inertia in the retained coordinates: no force satisfies the balance (its
-  /// Jacobian is singular, the run went non-finite), so the contact is held closed and its
-  /// force is the base's spring, reported clipped at zero. The tappet then does not leave
-  /// the cam there: what such a cut-off gives up.
+  /// kHeldRetainedShare: at cut-offs below 2 kHz, the cam contact of the seated base, where
+  /// the tappet side's only mode on it is dropped). Its opening would leave the parts on
+  /// either side with no inertia in the retained coordinates: no force satisfies the balance
+  /// (its Jacobian is singular, the run went non-finite), so the contact is held closed, its
+  /// correction 0: the modes feel the base's spring as it is, a pull included where the
+  /// dropped modes' inertia exceeds the preload, while the force reported (and passed to the
+  /// shaft and the lubrication) is clipped at zero. The tappet then does not leave the cam
+  /// there: what such a cut-off gives up.
   bool held_closed(int contact) const { return held_[contact]; }
-  static constexpr double kHeldShare = 1e-4;
-  /// The dropped modes' inertia on the shaft's share of the cam input is matched at this
-  /// fraction of the cut-off (and at rest). Measured on the default engine, eight elements, 4 kHz (largest mode
-  /// difference below the cut-off; the 3825 Hz shaft-element mode): 0 (first order) 1.05 %,
-  /// 0.375 0.90 %, 0.5 0.81 % (0.78 %), 0.625 0.81 % (0.62 %; the 2.1 kHz mode then -0.56 %),
-  /// 0.875 1.36 % (the lower modes' share overstated).
+  static constexpr double kHeldRetainedShare = 1e-4;
+  /// The dropped modes' inertia on the shaft's share of the cam input's acceleration is
+  /// matched at this fraction of the cut-off (and at rest), a compromise chosen by measurement
+  /// on the default engine, eight elements, 4 kHz (largest mode difference below the cut-off;
+  /// in brackets the 3825 Hz shaft-element mode): 0 (first order) 1.05 %, 0.375 0.90 %,
+  /// 0.5 0.81 % (0.78 %), 0.625 0.81 % (0.62 %; the 1.1 kHz mode then -0.56 %), 0.875 1.36 %
+  /// (the lower modes' share overstated).
   static constexpr double kInertiaMatchFraction = 0.5;
 
   // With seat_by_impact the open base has no seat spring (RealtimeModel::seat_contacts): through
@@ -135,7 +138,9 @@ class ReducedElement {
   /// modes carry only in part, is lost: measured, 15 % too little force drop at the nose.
   ///
   /// `u_ddot_shaft`: the share of u_ddot that is the shaft's acceleration at the cam, whose
-  /// dropped-mode inertia is matched at kInertiaMatchFraction of the cut-off.
+  /// dropped-mode inertia at the contacts is matched at kInertiaMatchFraction of the cut-off.
+  /// (The probes, measure(), and the projection between bases, project(), keep the first
+  /// order for all of u_ddot: the matched term is held at the contacts only.)
   Forces evaluate(const double* eta, const double* eta_dot, double u, double u_dot,
                   double u_ddot, double* eta_ddot, const Forces& warm = Forces(),
                   double tolerance_N = kNewtonTolerance_N, double u_ddot_shaft = 0.0) const;
