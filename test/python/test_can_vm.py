@@ -378,14 +378,23 @@ def test_integration_example_the_controller_reacts_where_it_should(vm, record_pr
     for alarm in ("alarm_bad_crc", "alarm_counter"):
         early = [s for s, r in reports if first_status + 0.35 < s < last_before_gap + 0.3 and r[alarm]]
         assert not early, f"{alarm} before any fault"
+
+    def latest(due):
+        # Within the slack of when it is due, or, where the emulated CPU stalled and the reports
+        # themselves came late, in the first report after it (one clean-clone run: the heartbeat
+        # alarm 2.29 s after the last status, against 0.7).
+        late = min((s for s, _ in reports if s >= due - 0.02), default=due)
+        return max(due + slack, late + 1e-6)
+
     lost = first("alarm_heartbeat_lost", 1, last_before_gap)
-    assert lost is not None and 0.3 - 0.02 <= lost - last_before_gap <= 0.3 + slack, lost - last_before_gap
+    assert lost is not None and 0.3 - 0.02 <= lost - last_before_gap, lost - last_before_gap
+    assert lost <= latest(last_before_gap + 0.3), lost - last_before_gap
     back = first("alarm_heartbeat_lost", 0, first_after_gap - 1e-3)
-    assert back is not None and back - first_after_gap <= slack
+    assert back is not None and back <= latest(first_after_gap), back - first_after_gap
     crc = first("alarm_bad_crc", 1, first_bad - 1e-3)
-    assert crc is not None and crc - first_bad <= slack
+    assert crc is not None and crc <= latest(first_bad), crc - first_bad
     counter = first("alarm_counter", 1, first_frozen - 1e-3)
-    assert counter is not None and counter - first_frozen <= slack
+    assert counter is not None and counter <= latest(first_frozen), counter - first_frozen
     for name, value in (("heartbeat_lost_after_last_status_s", lost - last_before_gap),
                         ("heartbeat_back_after_status_s", back - first_after_gap),
                         ("bad_crc_alarm_after_first_bad_s", crc - first_bad),
