@@ -29,6 +29,8 @@ ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, d
   b.shapes = es.eigenvectors().leftCols(kept);  // Eigen normalises them to Phi^T M Phi = I
   b.omega_rad_s = es.eigenvalues().head(kept).cwiseSqrt();
   b.highest_dropped_hz = kept < es.eigenvalues().size() ? std::sqrt(es.eigenvalues()[kept]) / (2 * M_PI) : INFINITY;
+  b.dropped_shapes = es.eigenvectors().rightCols(es.eigenvalues().size() - kept);
+  b.dropped_omega2 = es.eigenvalues().tail(es.eigenvalues().size() - kept);
   b.attachments = b_att;
   // B^T G_res B = B^T K^-1 B - (B^T Phi) Lambda^-1 (Phi^T B)
   const Eigen::MatrixXd full = b_att.transpose() * k.ldlt().solve(b_att);

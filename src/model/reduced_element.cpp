@@ -80,12 +80,11 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   // (matched too, the eight-element peaks rose: In.1 at 1100 r/min +4.0 -> +6.5 %, measured).
   g_res_inertia_ = -(g_res * (m * psi));
   {
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> all(k, m);
     const double w0 = 2 * M_PI * kInertiaMatchFraction * cutoff_hz;
     Eigen::MatrixXd matched = Eigen::MatrixXd::Zero(n, n);
-    for (Eigen::Index d = modes(); d < n; ++d) {
-      const double w2 = all.eigenvalues()[d];
-      matched += all.eigenvectors().col(d) * all.eigenvectors().col(d).transpose() / (w2 * (w2 - w0 * w0));
+    for (Eigen::Index d = 0; d < basis_.dropped_omega2.size(); ++d) {
+      const double w2 = basis_.dropped_omega2[d];
+      matched += basis_.dropped_shapes.col(d) * basis_.dropped_shapes.col(d).transpose() / (w2 * (w2 - w0 * w0));
     }
     res_inertia_shaft_ = b.transpose() * (-(matched * (e_t * k_ct_)) - g_res_inertia_);
   }

@@ -24,6 +24,9 @@ struct ModalBasis {
   Eigen::MatrixXd attachments;
   Eigen::MatrixXd residual_flexibility;  ///< B^T G_res B [m/N]
   double highest_dropped_hz = 0.0;  ///< first natural frequency not retained
+  /// The modes not retained, as the retained ones (for corrections beyond the static residual).
+  Eigen::MatrixXd dropped_shapes;
+  Eigen::VectorXd dropped_omega2;  ///< their w^2 [rad^2/s^2], ascending
 
   /// Static (or quasi-static) displacement at the attachments under generalised forces f
   /// there: the modal part plus the residual flexibility.
