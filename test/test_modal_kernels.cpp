@@ -17,7 +17,7 @@ TEST(ModalKernels, MatrixVectorProductsMatchEigenAtEverySize) {
     for (int cols : {1, 3, 8, 12, 17, 30}) {
       const Eigen::MatrixXd a = Eigen::MatrixXd::Random(rows, cols);
       const Eigen::VectorXd x = Eigen::VectorXd::Random(cols), v = Eigen::VectorXd::Random(cols);
-      const Eigen::VectorXd y0 = Eigen::VectorXd::Random(rows), xt = Eigen::VectorXd::Random(rows);
+      const Eigen::VectorXd y0 = Eigen::VectorXd::Random(rows);
       const double alpha = -1.7;
 
       Eigen::VectorXd y = y0;
@@ -34,12 +34,6 @@ TEST(ModalKernels, MatrixVectorProductsMatchEigenAtEverySize) {
       const Eigen::VectorXd ax = a * x, av = a * v;
       EXPECT_LT((p - ax).cwiseAbs().maxCoeff(), tolerance(ax)) << rows << " x " << cols;
       EXPECT_LT((q - av).cwiseAbs().maxCoeff(), tolerance(av)) << rows << " x " << cols;
-
-      Eigen::VectorXd t = Eigen::VectorXd::Random(cols);
-      const Eigen::VectorXd t0 = t;
-      kernels::matvec_transposed(rows, cols, a.data(), xt.data(), alpha, true, t.data());
-      const Eigen::VectorXd transposed = t0 + alpha * a.transpose() * xt;
-      EXPECT_LT((t - transposed).cwiseAbs().maxCoeff(), tolerance(transposed)) << rows << " x " << cols;
     }
 }
 

@@ -212,17 +212,6 @@ VT_CLONES void matvec_pair(int rows, int cols, const double* a, const double* x,
   dispatch<MatvecPair>(rows, std::make_integer_sequence<int, kFixedUpTo>(), rows, cols, a, x, v, y, z);
 }
 
-VT_CLONES void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha,
-                                 bool accumulate, double* y) {
-  for (int j = 0; j < cols; ++j) {
-    const double* aj = a + static_cast<long>(j) * rows;
-    double d = 0.0;
-#pragma omp simd reduction(+ : d)
-    for (int i = 0; i < rows; ++i) d += aj[i] * x[i];
-    y[j] = (accumulate ? y[j] : 0.0) + alpha * d;
-  }
-}
-
 VT_CLONES void kick_and_flow(int n, const double* xx, const double* xv, const double* vx, const double* vv,
                              const double* half_kick, const double* a, double* x, double* v, double* v_pred) {
 #pragma omp simd

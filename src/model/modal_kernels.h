@@ -26,9 +26,6 @@ void dot_pairs(int m, int k, const double* a, const double* x, const double* b, 
 void matvec(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate, double* y);
 /// y = A x and z = A v in one pass over A (each as matvec with alpha 1 would give).
 void matvec_pair(int rows, int cols, const double* a, const double* x, const double* v, double* y, double* z);
-/// y = alpha A^T x (+ y when accumulate), A column-major rows x cols (y has cols entries).
-void matvec_transposed(int rows, int cols, const double* a, const double* x, double alpha, bool accumulate,
-                       double* y);
 
 /// The opening half of a step for n coordinates: v += k a; (x, v) <- flow (x, v); v_pred = v + k a,
 /// with each coordinate's flow (xx xv; vx vv) and half kick k.

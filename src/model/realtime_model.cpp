@@ -90,13 +90,10 @@ struct ShaftPart {
   Eigen::MatrixXd shapes;
 };
 
-/// y (+)= alpha A x and y (+)= alpha A^T x with the vectorised kernels (Eigen's products
-/// of these small dynamic matrices cost more in dispatch than in arithmetic).
+/// y (+)= alpha A x with the vectorised kernel (Eigen's products of these small dynamic
+/// matrices cost more in dispatch than in arithmetic).
 void mv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.0, bool accumulate = false) {
   kernels::matvec(static_cast<int>(a.rows()), static_cast<int>(a.cols()), a.data(), x, alpha, accumulate, y);
-}
-void mtv(const Eigen::MatrixXd& a, const double* x, double* y, double alpha = 1.0, bool accumulate = false) {
-  kernels::matvec_transposed(static_cast<int>(a.rows()), static_cast<int>(a.cols()), a.data(), x, alpha, accumulate, y);
 }
 
 /// ReducedElement's contacts by index, for messages.
@@ -119,16 +116,29 @@ struct RealtimeModel::Shaft {
   Eigen::RowVectorXd torsion_k_row0, torsion_c_row0;
   Eigen::RowVectorXd drive_torque_on_x, drive_torque_on_v, drive_torque_on_torque;  // prescribed drive
   Eigen::VectorXd output_in;  // [modal coordinates; cam loads] of one part, output()'s work space
-  // Forces of the last evaluation at each cam (the lagged coupling through the residual).
-  Eigen::VectorXd fy, fz, torque;
-  Eigen::VectorXd wy, wz, wy_rate, wz_rate, phi, phi_rate;  // at the cams, work space
-  Eigen::VectorXd wy_accel, wz_accel;  // the shaft's acceleration at the cams (the previous step's)
+  // Loads of the last evaluation at each cam, [fy; fz; torque] (the lagged coupling through the
+  // residual, the outputs' dropped-mode share).
+  Eigen::VectorXd loads;
+  // The whole shaft's coupling in a few products over its coordinates (contiguous: y, z,
+  // torsion) instead of each part's small ones (a dozen calls per evaluation were 12 % of a
+  // run's instructions, most of it in the calls; callgrind):
+  //  - motion: [deflection along each cam's tappet axis; angular deviation at each cam], the
+  //    retained modes' share from `motion_on_modes` (2 cams x coordinates), the other cams'
+  //    last loads' from `motion_on_loads` (2 cams x 3 cams);
+  //  - the coordinates' generalised forces from the loads by `modal_load` (coordinates x 3
+  //    cams), the damping between them (block diagonal).
+  Eigen::MatrixXd motion_on_modes, motion_on_loads, modal_load, damping_all, damping_coupling_all;
+  Eigen::MatrixXd normal_on_modes;  // motion_on_modes' deflection rows (the input's acceleration)
+  Eigen::VectorXd omega2_all, inertia_load_all;
+  Eigen::VectorXd motion, motion_rate;  // work space
+  Eigen::VectorXd motion_accel;  // the shaft's acceleration along each tappet axis (the previous step's)
   // output()'s work space (sized once: output allocates nothing once the sample is sized)
   Eigen::VectorXd cy, cz, cphi;  // bending: the cams' deflections, then their slopes
 };
 
-/// What a step changes in an element besides its coordinates: the base in use, the last
-/// evaluation's contact state, the film (a step taken again in halves starts from a copy).
+/// What a step changes in an element besides its coordinates and a step taken again needs
+/// back (it starts from a copy: advance_to): the base in use, the film, the last evaluation's
+/// contact forces (the next balance's start).
 struct RealtimeModel::ElementMotion {
   const ReducedElement* model = nullptr;
   int base = 0;
@@ -137,18 +147,19 @@ struct RealtimeModel::ElementMotion {
   double seat_impulse_m_s = 0.0;
   double film = 1e-6;
   std::size_t profile_hint = 0;  // the cam profile's last interval
-  // Last evaluation, for the film update and the outputs.
   ReducedElement::Forces forces;
+  // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
+  bool engaged = true;
+};
+
+struct RealtimeModel::Element : ElementMotion {
+  // The last evaluation's input and lubrication, for the film update and the outputs (every
+  // evaluation sets them anew, so a step taken again needs no copy of them).
   CamTappetResult<double> lub{};
   CamLift lift;
   double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;
   double u_ddot_shaft = 0;  // the shaft's share of u_ddot (ReducedElement::evaluate)
-  // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
-  bool engaged = true;
   double cam_lift_m = 0.0;  // the lobe's lift, engaged or not
-};
-
-struct RealtimeModel::Element : ElementMotion {
   std::string name;
   int offset = 0, cam = 0;  // state offset, index among the shaft's cams
   double cos_a = 1.0, sin_a = 0.0;
@@ -261,9 +272,10 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   s.drive_torque_on_v = s.torsion_c_row0.tail(nodes - 1) * s.torsion.at_nodes.bottomRows(nodes - 1);
   s.drive_torque_on_torque = -(s.torsion_k_row0.tail(nodes - 1) * s.torsion.residual_at_nodes.bottomRows(nodes - 1));
   s.output_in = Eigen::VectorXd::Zero(std::max({s.y.nodes_out.cols(), s.z.nodes_out.cols(), s.torsion.nodes_out.cols()}));
-  for (Eigen::VectorXd* v : {&s.fy, &s.fz, &s.torque, &s.wy, &s.wz, &s.wy_rate, &s.wz_rate, &s.phi,
-                             &s.phi_rate, &s.cphi, &s.wy_accel, &s.wz_accel})
-    *v = Eigen::VectorXd::Zero(nc);
+  s.cphi = Eigen::VectorXd::Zero(nc);
+  for (Eigen::VectorXd* v : {&s.motion, &s.motion_rate}) *v = Eigen::VectorXd::Zero(2 * nc);
+  s.motion_accel = Eigen::VectorXd::Zero(nc);
+  s.loads = Eigen::VectorXd::Zero(3 * nc);
   s.cy = Eigen::VectorXd::Zero(s.y.cams_out.rows());
   s.cz = Eigen::VectorXd::Zero(s.z.cams_out.rows());
 
@@ -346,6 +358,37 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
       own_damping_[static_cast<std::size_t>(part->offset + i)] = part->damping(i, i);
     }
   }
+  {
+    const int so = s.y.offset, ns = n_ - so;
+    s.motion_on_modes = Eigen::MatrixXd::Zero(2 * nc, ns);
+    s.motion_on_loads = Eigen::MatrixXd::Zero(2 * nc, 3 * nc);
+    s.modal_load = Eigen::MatrixXd::Zero(ns, 3 * nc);
+    s.damping_all = Eigen::MatrixXd::Zero(ns, ns);
+    s.damping_coupling_all = Eigen::MatrixXd::Zero(ns, ns);
+    s.omega2_all = Eigen::VectorXd::Zero(ns);
+    s.inertia_load_all = Eigen::VectorXd::Zero(ns);
+    const int oy = s.y.offset - so, oz = s.z.offset - so, ot = s.torsion.offset - so;
+    for (int j = 0; j < nc; ++j) {
+      const Element& el = elements_[static_cast<std::size_t>(j)];
+      s.motion_on_modes.block(j, oy, 1, s.y.modes) = el.cos_a * s.y.at_cams.row(j);
+      s.motion_on_modes.block(j, oz, 1, s.z.modes) = el.sin_a * s.z.at_cams.row(j);
+      s.motion_on_modes.block(nc + j, ot, 1, s.torsion.modes) = s.torsion.at_cams.row(j);
+      s.motion_on_loads.block(j, 0, 1, nc) = el.cos_a * s.y.residual_lagged.row(j);
+      s.motion_on_loads.block(j, nc, 1, nc) = el.sin_a * s.z.residual_lagged.row(j);
+      s.motion_on_loads.block(nc + j, 2 * nc, 1, nc) = -s.torsion.residual_lagged.row(j);
+    }
+    const int off[3] = {oy, oz, ot};
+    const ShaftPart* parts[3] = {&s.y, &s.z, &s.torsion};
+    for (int k = 0; k < 3; ++k) {
+      const ShaftPart& p = *parts[k];
+      s.modal_load.block(off[k], k * nc, p.modes, nc) = (k == 2 ? -1.0 : 1.0) * p.at_cams.transpose();
+      s.damping_all.block(off[k], off[k], p.modes, p.modes) = p.damping;
+      s.damping_coupling_all.block(off[k], off[k], p.modes, p.modes) = p.damping_coupling;
+      s.omega2_all.segment(off[k], p.modes) = p.omega2;
+    }
+    s.inertia_load_all.segment(ot, s.torsion.modes) = s.torsion.inertia_load;
+    s.normal_on_modes = s.motion_on_modes.topRows(nc);
+  }
 
   retained_.bending_y_hz = s.y.hz;
   retained_.bending_z_hz = s.z.hz;
@@ -408,6 +451,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   layout_.node_positions_m = fe.node_positions_m();
   step_start_ = std::make_unique<StepStart>();
   step_start_->elements.resize(elements_.size());
+  step_start_->shaft_accel.assign(static_cast<std::size_t>(n_), 0.0);
   reset(0.0);
   save_step_start();  // sized once: a step allocates nothing
 }
@@ -445,35 +489,24 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
   ++evaluations_;
   Shaft& s = *shaft_;
   const DriveState drive = speed_.at(t);
-  Eigen::Map<const Eigen::VectorXd> xy(x + s.y.offset, s.y.modes), vy(v + s.y.offset, s.y.modes);
-  Eigen::Map<const Eigen::VectorXd> xz(x + s.z.offset, s.z.modes), vz(v + s.z.offset, s.z.modes);
-  Eigen::Map<const Eigen::VectorXd> xt(x + s.torsion.offset, s.torsion.modes), vt(v + s.torsion.offset, s.torsion.modes);
-  // Shaft motion at the cams: retained modes plus the other cams' last forces.
-  const auto at_cams = [](const ShaftPart& p, const double* x, const double* v, double* w, double* w_rate) {
-    kernels::matvec_pair(static_cast<int>(p.at_cams.rows()), p.modes, p.at_cams.data(), x, v, w, w_rate);
-  };
-  at_cams(s.y, xy.data(), vy.data(), s.wy.data(), s.wy_rate.data());
-  mv(s.y.residual_lagged, s.fy.data(), s.wy.data(), 1.0, true);
-  at_cams(s.z, xz.data(), vz.data(), s.wz.data(), s.wz_rate.data());
-  mv(s.z.residual_lagged, s.fz.data(), s.wz.data(), 1.0, true);
-  at_cams(s.torsion, xt.data(), vt.data(), s.phi.data(), s.phi_rate.data());
-  mv(s.torsion.residual_lagged, s.torque.data(), s.phi.data(), -1.0, true);
-  if (options_.shaft_inertia_at_cams) {  // else they stay zero
-    mv(s.y.at_cams, shaft_accel_.data() + s.y.offset, s.wy_accel.data());
-    mv(s.z.at_cams, shaft_accel_.data() + s.z.offset, s.wz_accel.data());
-  }
+  // Shaft motion at the cams: retained modes plus the other cams' last loads.
+  const int so = s.y.offset, ns = n_ - so, nc = static_cast<int>(elements_.size());
+  kernels::matvec_pair(2 * nc, ns, s.motion_on_modes.data(), x + so, v + so, s.motion.data(), s.motion_rate.data());
+  mv(s.motion_on_loads, s.loads.data(), s.motion.data(), 1.0, true);
+  if (options_.shaft_inertia_at_cams)  // else it stays zero
+    mv(s.normal_on_modes, shaft_accel_.data() + so, s.motion_accel.data());
   for (auto& el : elements_) {
     const int j = el.cam;
-    const double wn = el.cos_a * s.wy[j] + el.sin_a * s.wz[j];
-    const double wn_rate = el.cos_a * s.wy_rate[j] + el.sin_a * s.wz_rate[j];
+    const double wn = s.motion[j], wn_rate = s.motion_rate[j];
+    const double phi = s.motion[nc + j], phi_rate = s.motion_rate[nc + j];
     // Linearised: every lobe at its centre, the input at rest (the reference's modal analysis).
-    el.lift = el.profile->at(linearising_ ? s.phi[j] : drive.angle_rad + s.phi[j] - el.lobe_centre_rad, el.profile_hint);
+    el.lift = el.profile->at(linearising_ ? phi : drive.angle_rad + phi - el.lobe_centre_rad, el.profile_hint);
     // A lifter switches only unloaded, on the base circle (lift below a micron); disengaged,
     // the tappet sees the base circle whatever the lobe does.
     if (el.engaged != el.engage_request && std::abs(el.lift.lift_m) < 1e-6) el.engaged = el.engage_request;
     el.cam_lift_m = el.lift.lift_m;
     if (!el.engaged) el.lift = CamLift{};
-    el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + s.phi_rate[j];
+    el.w_local = linearising_ ? 0.0 : drive.speed_rad_s + phi_rate;
     el.u = el.lift.lift_m + wn;
     el.u_dot = quasi_static_ ? 0.0 : el.lift.velocity_m_rad * el.w_local + wn_rate;
     // The input's acceleration: the cam's, and with the valve off its seat the shaft's along
@@ -483,7 +516,7 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     // diverged at cut-offs of 0.8 and 1.5 kHz (measured), and its lobe is on the base circle.
     el.u_ddot = quasi_static_ ? 0.0 : el.lift.pseudo_accel_m_rad2 * el.w_local * el.w_local +
                                           el.lift.velocity_m_rad * drive.accel_rad_s2;
-    el.u_ddot_shaft = el.base == 0 ? el.cos_a * s.wy_accel[j] + el.sin_a * s.wz_accel[j] : 0.0;
+    el.u_ddot_shaft = el.base == 0 ? s.motion_accel[j] : 0.0;
     el.u_ddot += el.u_ddot_shaft;
     el.forces = coupling_only
                     ? el.model->coupling(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset,
@@ -498,32 +531,17 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
     el.rho = el.contact.base_circle_radius_m + el.lift.lift_m + el.lift.pseudo_accel_m_rad2;
     const double ff = el.lub.friction_force;
     // The contact pushes the shaft away from the tappet (-n); friction along t = (-sin, cos).
-    s.fy[j] = -el.cos_a * fn + el.sin_a * ff;
-    s.fz[j] = -el.sin_a * fn - el.cos_a * ff;
-    s.torque[j] = el.lub.cam_torque;
+    s.loads[j] = -el.cos_a * fn + el.sin_a * ff;
+    s.loads[nc + j] = -el.sin_a * fn - el.cos_a * ff;
+    s.loads[2 * nc + j] = el.lub.cam_torque;
   }
-  Eigen::Map<Eigen::VectorXd> ay(a + s.y.offset, s.y.modes), az(a + s.z.offset, s.z.modes),
-      at(a + s.torsion.offset, s.torsion.modes);
-  mtv(s.y.at_cams, s.fy.data(), ay.data());
-  mtv(s.z.at_cams, s.fz.data(), az.data());
-  mtv(s.torsion.at_cams, s.torque.data(), at.data(), -1.0);
-  if (!linearising_) at += s.torsion.inertia_load * drive.accel_rad_s2;
-  if (coupling_only) {
-    mv(s.y.damping_coupling, vy.data(), ay.data(), -1.0, true);
-    mv(s.z.damping_coupling, vz.data(), az.data(), -1.0, true);
-    mv(s.torsion.damping_coupling, vt.data(), at.data(), -1.0, true);
-    if (!stiffness_in_kicks_) return;
-    ay -= s.y.omega2.cwiseProduct(xy);
-    az -= s.z.omega2.cwiseProduct(xz);
-    at -= s.torsion.omega2.cwiseProduct(xt);
-    return;
-  }
-  ay.noalias() -= s.y.damping * vy;
-  ay -= s.y.omega2.cwiseProduct(xy);
-  az.noalias() -= s.z.damping * vz;
-  az -= s.z.omega2.cwiseProduct(xz);
-  at.noalias() -= s.torsion.damping * vt;
-  at -= s.torsion.omega2.cwiseProduct(xt);
+  double* as = a + so;
+  mv(s.modal_load, s.loads.data(), as);
+  if (!linearising_)
+    for (int i = 0; i < ns; ++i) as[i] += s.inertia_load_all[i] * drive.accel_rad_s2;
+  mv(coupling_only ? s.damping_coupling_all : s.damping_all, v + so, as, -1.0, true);
+  if (coupling_only && !stiffness_in_kicks_) return;
+  for (int i = 0; i < ns; ++i) as[i] -= s.omega2_all[i] * x[so + i];
 }
 
 void RealtimeModel::load_base(Element& el) {
@@ -784,10 +802,9 @@ void RealtimeModel::save_step_start() {
   s.x = x_;
   s.v = v_;
   s.a = a_;
-  s.shaft_accel = shaft_accel_;
-  s.fy = shaft_->fy;
-  s.fz = shaft_->fz;
-  s.torque = shaft_->torque;
+  const auto shaft = static_cast<std::ptrdiff_t>(shaft_->y.offset);  // the elements' entries are not read
+  std::copy(shaft_accel_.begin() + shaft, shaft_accel_.end(), s.shaft_accel.begin() + shaft);
+  s.loads = shaft_->loads;
   for (std::size_t i = 0; i < elements_.size(); ++i) s.elements[i] = elements_[i];
   s.t = t_;
 }
@@ -807,10 +824,9 @@ void RealtimeModel::restore_step_start() {
   x_ = s.x;
   v_ = s.v;
   a_ = s.a;
-  shaft_accel_ = s.shaft_accel;
-  shaft_->fy = s.fy;
-  shaft_->fz = s.fz;
-  shaft_->torque = s.torque;
+  const auto shaft = static_cast<std::ptrdiff_t>(shaft_->y.offset);
+  std::copy(s.shaft_accel.begin() + shaft, s.shaft_accel.end(), shaft_accel_.begin() + shaft);
+  shaft_->loads = s.loads;
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     Element& el = elements_[i];
     const bool rebase = el.base != s.elements[i].base;
@@ -863,9 +879,7 @@ void RealtimeModel::reset(double t0) {
   std::vector<double> x0;
   const auto solve_from_rest = [&] {
     for (auto& el : elements_) el.forces = ReducedElement::Forces();
-    shaft_->fy.setZero();
-    shaft_->fz.setZero();
-    shaft_->torque.setZero();
+    shaft_->loads.setZero();
     x0.assign(static_cast<std::size_t>(n_), 0.0);
     return static_state(t0, x0);
   };
@@ -925,24 +939,25 @@ void RealtimeModel::output(Sample& out) {
   const auto element_details = [&](std::size_t i) { return out.want_element_details || (i < always.size() && always[i]); };
   bool details = out.want_element_details;  // the shaft at the cams: for any element that wants its details
   for (std::size_t i = 0; i < always.size() && !details; ++i) details = always[i];
-  const auto part_outputs = [&](const ShaftPart& p, const Eigen::VectorXd& load, double* at_nodes, double* at_cams) {
+  const int nc = static_cast<int>(elements_.size());
+  const auto part_outputs = [&](const ShaftPart& p, const double* load, double* at_nodes, double* at_cams) {
     if (!nodes_wanted && !details) return;
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
-    std::copy(load.data(), load.data() + load.size(), s.output_in.data() + p.modes);
+    std::copy(load, load + nc, s.output_in.data() + p.modes);
     if (nodes_wanted) mv(p.nodes_out, s.output_in.data(), at_nodes);
     if (details) mv(p.cams_out, s.output_in.data(), at_cams);
   };
-  part_outputs(s.y, s.fy, out.node_deflection_y_m.data(), s.cy.data());
-  part_outputs(s.z, s.fz, out.node_deflection_z_m.data(), s.cz.data());
-  part_outputs(s.torsion, s.torque, out.node_angular_deviation_rad.data(), s.cphi.data());
-  const int nc = static_cast<int>(elements_.size());  // the slopes follow the deflections in cy, cz
+  part_outputs(s.y, s.loads.data(), out.node_deflection_y_m.data(), s.cy.data());
+  part_outputs(s.z, s.loads.data() + nc, out.node_deflection_z_m.data(), s.cz.data());
+  part_outputs(s.torsion, s.loads.data() + 2 * nc, out.node_angular_deviation_rad.data(), s.cphi.data());
+  // The slopes follow the deflections in cy, cz.
   const double* xt = x_.data() + s.torsion.offset;
   const double* vt = v_.data() + s.torsion.offset;
   if (prescribed_drive_) {
     out.drive_torque_Nm = s.torsion_mass[0] * drive.accel_rad_s2 +
                           s.drive_torque_on_x.dot(Eigen::Map<const Eigen::RowVectorXd>(xt, s.torsion.modes)) +
                           s.drive_torque_on_v.dot(Eigen::Map<const Eigen::RowVectorXd>(vt, s.torsion.modes)) +
-                          s.drive_torque_on_torque.dot(s.torque.transpose());
+                          s.drive_torque_on_torque.dot(s.loads.tail(nc).transpose());
   } else {
     const double rate0 = s.torsion.at_nodes.row(0).dot(Eigen::Map<const Eigen::RowVectorXd>(vt, s.torsion.modes));
     out.drive_torque_Nm = -drive_.stiffness_Nm_rad * out.node_angular_deviation_rad[0] - drive_.damping_Nms_rad * rate0;
@@ -1002,13 +1017,11 @@ std::vector<double> RealtimeModel::linearised_frequencies_hz() {
   linearising_ = quasi_static_ = true;
   std::vector<double> x(static_cast<std::size_t>(n_), 0.0), zero(x.size(), 0.0), ap(x.size()), am(x.size());
   static_state(t_, x);
-  const Eigen::VectorXd fy = shaft_->fy, fz = shaft_->fz, tq = shaft_->torque;
+  const Eigen::VectorXd loads = shaft_->loads;
   std::vector<ReducedElement::Forces> warm;
   for (const auto& el : elements_) warm.push_back(el.forces);
   auto accelerations = [&](std::vector<double>& xs, std::vector<double>& out) {
-    shaft_->fy = fy;
-    shaft_->fz = fz;
-    shaft_->torque = tq;
+    shaft_->loads = loads;
     for (std::size_t i = 0; i < elements_.size(); ++i) elements_[i].forces = warm[i];
     evaluate(t_, xs.data(), zero.data(), out.data());
   };

@@ -79,7 +79,7 @@ template <typename T>
 void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s1, const T& s2,
                             const T& w, const T& fn, const T& film, CamTappetResult<T>& r) {
   using std::exp;
-  using std::pow;
+  using std::log;
   using std::sqrt;
   using std::tanh;
   const double rb = p.base_circle_radius_m;
@@ -123,7 +123,7 @@ void cam_tappet_lubrication(const CamTappetParameters& p, const T& s, const T& s
   const T lambda = h / p.roughness_m;
   T w_a = T(0.0) * fn;
   if (value_of(lambda) < 4.0) {
-    const T f52 = 4.4086e-5 * pow(4.0 - lambda, 6.804);
+    const T f52 = 4.4086e-5 * exp(6.804 * log(4.0 - lambda));  // (4 - lambda)^6.804
     w_a = (16.0 * std::sqrt(2.0) / 15.0) * M_PI * p.eta_beta_sigma * p.eta_beta_sigma *
           std::sqrt(p.sigma_over_beta) * e_red * area * f52;
     if (value_of(w_a) > value_of(fn)) w_a = fn;

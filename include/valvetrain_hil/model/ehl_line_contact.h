@@ -45,11 +45,15 @@ template <typename T>
 T dowson_higginson_min_film_with(const T& load_N, const T& entraining_velocity_m_s, const T& radius_m,
                                  double length_m, double reduced_modulus_Pa, double viscosity_Pa_s,
                                  double material_term) {
-  using std::pow;
+  using std::exp;
+  using std::log;
   const T u_abs = entraining_velocity_m_s >= 0.0 ? entraining_velocity_m_s : T(-entraining_velocity_m_s);
   const T er = reduced_modulus_Pa * radius_m;
-  return radius_m * 2.65 * pow(viscosity_Pa_s * u_abs / er + 1e-30, 0.70) * material_term *
-         pow(load_N / (er * length_m), -0.13);
+  // U^0.70 W^-0.13 as one exponential: two logarithms and an exponential cost less than two
+  // powers (each a logarithm and an exponential at extra precision), on the real-time
+  // model's path once per element and step.
+  return radius_m * 2.65 * material_term *
+         exp(0.70 * log(viscosity_Pa_s * u_abs / er + 1e-30) - 0.13 * log(load_N / (er * length_m)));
 }
 
 /// The same with the material term from alpha.

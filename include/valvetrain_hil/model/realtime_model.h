@@ -264,7 +264,7 @@ class RealtimeModel {
   // The state at the start of the last step, to take it again in halves (advance_to).
   struct StepStart {
     std::vector<double> x, v, a, shaft_accel;
-    Eigen::VectorXd fy, fz, torque;
+    Eigen::VectorXd loads;  // Shaft::loads
     std::vector<ElementMotion> elements;
     double t = 0.0;
   };
