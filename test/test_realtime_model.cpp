@@ -263,7 +263,7 @@ TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSam
   EXPECT_EQ(whole_steps, samples);
   EXPECT_GT(std::abs(whole), 0.05);  // what the window is for (measured +7.7 %)
   EXPECT_LT(std::abs(windowed), 0.03);
-  EXPECT_LT(windowed_steps, 11 * samples / 10);  // measured 1.04 steps per sample (In.2 alone)
+  EXPECT_LT(windowed_steps, 11 * samples / 10);  // measured 1.008 steps per sample (In.2 alone)
 }
 
 TEST(RealtimeModel, AStepAllocatesNothing) {
