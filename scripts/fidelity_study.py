@@ -71,11 +71,21 @@ def simulate(valvetrain, config, model, rpm, duration, active, out, extra=()):
     return time.monotonic() - t0
 
 
+def build_of(meta):
+    """The '(git ...)' revision in a CSV header's first line, or None."""
+    for key in meta:
+        if key.startswith("valvetrain_hil ") and "(git " in key:
+            return key.split("(git ", 1)[1].rstrip(")")
+    return None
+
+
 def config_sha256(valvetrain, config, work):
-    """The engine file's hash as `valvetrain simulate` records it (a 1 ms kinematic run)."""
+    """The engine file's hash as `valvetrain simulate` records it (a 1 ms kinematic run), and the
+    build's revision."""
     probe = work / "probe.csv"
     simulate(valvetrain, config, "kinematic", 1000, 1e-3, "all", probe)
-    return read_csv(probe)[1].get("config_sha256")
+    meta = read_csv(probe)[1]
+    return meta.get("config_sha256"), build_of(meta)
 
 
 def peak_ratio(ref_peaks, rt_peaks):
@@ -206,7 +216,7 @@ def main():
     a.out_dir.mkdir(parents=True, exist_ok=True)
     work = a.work or a.out_dir / "runs"
     work.mkdir(parents=True, exist_ok=True)
-    sha = config_sha256(a.valvetrain, a.config, work)
+    sha, build = config_sha256(a.valvetrain, a.config, work)
     study = {"config": a.config, "config_sha256": sha, "revolutions": a.revolutions, "active": a.active,
              "realtime_args": a.realtime_args, "speeds": {}}
     for rpm in speeds:
@@ -222,6 +232,12 @@ def main():
                 print(f"{ref_csv}: not made from this engine file (its config_sha256), run again")
         if reuse:
             print(f"{rpm} r/min: the reference from {ref_csv}", flush=True)
+            made_by = build_of(meta)
+            if made_by != build or made_by is None or made_by.endswith("-dirty"):
+                # The engine file is the same, but the reference model's code may not be (a
+                # revision with uncommitted changes, or none, tells nothing about it).
+                print(f"  note: made by git {made_by or '(not recorded)'}, this build is git {build or '(not recorded)'}: "
+                      "if the reference model's code may differ, run without --reuse-reference", flush=True)
         else:
             print(f"{rpm} r/min: reference model, {a.revolutions} revolutions ({duration:.3f} s simulated; "
                   f"a few minutes)...", flush=True)

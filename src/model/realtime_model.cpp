@@ -120,8 +120,8 @@ struct RealtimeModel::Shaft {
   // residual, the outputs' dropped-mode share).
   Eigen::VectorXd loads;
   // The whole shaft's coupling in a few products over its coordinates (contiguous: y, z,
-  // torsion) instead of each part's small ones (a dozen calls per evaluation were 12 % of a
-  // run's instructions, most of it in the calls; callgrind):
+  // torsion) instead of each part's small ones (fourteen calls and four Eigen expressions per
+  // evaluation were 12 % of a run's instructions, most of it in the calls; callgrind):
   //  - motion: [deflection along each cam's tappet axis; angular deviation at each cam], the
   //    retained modes' share from `motion_on_modes` (2 cams x coordinates), the other cams'
   //    last loads' from `motion_on_loads` (2 cams x 3 cams);
@@ -137,8 +137,8 @@ struct RealtimeModel::Shaft {
 };
 
 /// What a step changes in an element besides its coordinates and a step taken again needs
-/// back (it starts from a copy: advance_to): the base in use, the film, the last evaluation's
-/// contact forces (the next balance's start).
+/// back (it starts from a copy: advance_to): the base in use, the film, the seat's impulse
+/// since the last output, the last evaluation's contact forces (the next balance's start).
 struct RealtimeModel::ElementMotion {
   const ReducedElement* model = nullptr;
   int base = 0;
@@ -154,7 +154,9 @@ struct RealtimeModel::ElementMotion {
 
 struct RealtimeModel::Element : ElementMotion {
   // The last evaluation's input and lubrication, for the film update and the outputs (every
-  // evaluation sets them anew, so a step taken again needs no copy of them).
+  // evaluation sets them anew before reading them, so a step taken again needs no copy of
+  // them; only the quasi-static start reads lub.film_dh_m across evaluations, and it takes no
+  // steps).
   CamTappetResult<double> lub{};
   CamLift lift;
   double u = 0, u_dot = 0, u_ddot = 0, w_local = 0, rho = 0;

@@ -79,3 +79,11 @@ def test_bad_arguments_name_the_option_and_what_it_takes(tmp_path):
     bad.write_text("# only comments\n")
     with pytest.raises(SystemExit, match="no_header.csv: no header line"):
         fidelity_study.read_csv(bad)
+
+
+def test_the_build_is_read_from_a_runs_first_header_line():
+    # What --reuse-reference compares: a reference run made by another build may hold another
+    # reference model, though the engine file is the same.
+    assert fidelity_study.build_of({"valvetrain_hil 0.1.0 (git 0d9f0cca025d)": "", "config_sha256": "9d"}) == \
+        "0d9f0cca025d"
+    assert fidelity_study.build_of({"valvetrain_hil (synthetic)": "", "config_sha256": "00"}) is None

@@ -6,8 +6,9 @@ and the three averaged: neither model repeats itself from one revolution to the 
 elements (the valves' opening impacts and their bounces on the seat differ; the reference's own
 peak cam force of In.2 at 1100 r/min is 2275, 2087 and 2115 N in revolutions 2-4), so one
 revolution's peak is a draw from that scatter; the single-revolution figures are printed beside.
-The issue's peak targets are not all met; the measured levels are held so that they cannot get
-worse unseen, and every number is printed (README, "Two models"): peak cam normal force (target
+With one element the issue's peak targets are asserted (they are met); with eight they are not
+all met, and the measured levels are held, above the revolutions' scatter, so that they cannot get
+worse unseen; every number is printed (README, "Two models"): peak cam normal force (target
 3 %), film RMS over the cycle (target 5 %: over the samples where both models report a film,
 asserted; over each model's own samples, where a handful of thick-film samples with one model's
 contact carrying a vanishing load and the other's none weigh several per cent, held), peak
@@ -82,22 +83,30 @@ def test_realtime_against_reference(tmp_path, active, rpm):
           f"; the reference's own peak cam force over its revolutions: {100 * spread:.1f} % apart at most")
     print("  over the cycle, worst over the elements: " +
           ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
-    # Measured: RMS within 1.1 % (In.2 at 1100 r/min, bending), r >= 0.971 (eight elements at 1100 r/min the lowest).
+    # Measured: RMS within 1.3 % (In.2 at 1100 r/min, bending; eight at 1100 r/min, force), r >= 0.973
+    # (eight elements at 1100 r/min the lowest).
     for q, (rms_difference, r) in waveform.items():
         assert rms_difference < 0.02 and r > 0.93, q
-    # Measured levels held, the peaks averaged over the revolutions after the first (measured, worst
-    # of the six cases: force 5.7 %, bending 4.9 %, angle 4.0 %, all eight elements at 1100 r/min, where one
-    # revolution's force peak was 10.6 % off and the reference's own 9.0 % apart between its
-    # revolutions; the film over each model's own samples 5.8 %, eight at 900 r/min; before the
-    # shaft's support modes 7.1 / 5.0 / 3.0 / 7.0 %). With eight elements the opening impacts'
-    # peaks scatter from one revolution to the next (make fidelity, eleven revolutions: RMS 2.9 %
-    # at 900 r/min, 5.0 % at 1100, where the means over eleven stay within 2.8 % and 6.8 %), so a
-    # change at rounding level alone moves these three-revolution means by points: with the shaft's
-    # products fused (session 15) Ex.1 at 900 r/min came to 9.1 % (in make fidelity its first three
-    # revolutions +10.9, +6.1, +3.0 %, its mean over eleven +2.8 +- 1.3 %), a sanitizer build likewise
-    # (README, "Two models"). The bound is above that scatter; make fidelity judges the means.
-    assert worst["force"] < 0.11 and worst["film"] < 0.08 and worst["angle"] < 0.06 and worst["bending"] < 0.07
+    if active != "all":
+        # One element: the issue's peak targets, met (measured worst of the three speeds: force
+        # 1.7 %, film 4.3 %, bending 3.4 %, angle 2.5 %, at 900 / 1100 r/min).
+        assert worst["force"] < 0.03 and worst["film"] < 0.05 and worst["bending"] < 0.05 and worst["angle"] < 0.05
+    else:
+        # Eight elements: the measured levels held, above the scatter of the opening impacts. Neither
+        # model repeats its peaks from one revolution to the next, so a change at rounding level
+        # alone moves these three-revolution means by points. In make fidelity's eleven revolutions
+        # (docs/fidelity, session 15), every window of three consecutive revolutions, the worst
+        # element's error by this measure: force up to 5.2 / 9.1 / 17.5 % at 700 / 900 / 1100 r/min
+        # (revolutions 2-4, what this test takes: 4.3 / 9.1 / 7.9 %; the means over eleven within
+        # 4.3 % but In.2 at 1100, -7.2 +- 2.1 %), bending up to 3.5 / 3.6 / 6.7 % (here 2.6 / 2.6 /
+        # 5.1 %), angle up to 2.4 / 3.1 / 3.4 % (here 1.7 / 2.4 / 3.4 %). The film over each model's
+        # own samples, measured here 3.8 / 7.7 / 6.3 %, weighs a handful of samples where one
+        # model's contact carries a vanishing load and the other's none (the issue's 5 % is
+        # asserted over the common samples below). make fidelity judges the means.
+        force_bound = {700: 0.08, 900: 0.12, 1100: 0.20}[rpm]
+        assert worst["force"] < force_bound and worst["film"] < 0.10 and worst["bending"] < 0.08 and \
+            worst["angle"] < 0.06
     # The issue's 5 % on the film RMS, over the samples where both report a film (measured
-    # within 1.3 %, eight elements at 700 r/min; within 1.6-4.2 % over one revolution for every step and window tried, where
+    # within 1.6 %, eight elements at 900 r/min; within 1.6-4.2 % over one revolution for every step and window tried, where
     # the RMS over each model's own samples went from 3.4 to 12.4 %).
     assert worst["film_common"] < 0.05

@@ -33,7 +33,7 @@ struct LineContact {
 };
 
 /// The Dowson-Higginson film's material term (alpha E')^0.54: a constant of the contact, which a
-/// caller on a hot path computes once (a third of the law's powers).
+/// caller on a hot path computes once (one of the law's three powers).
 inline double dowson_higginson_material_term(double pressure_viscosity_1_Pa, double reduced_modulus_Pa) {
   return std::pow(pressure_viscosity_1_Pa * reduced_modulus_Pa, 0.54);
 }
