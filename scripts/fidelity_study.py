@@ -79,7 +79,7 @@ def build_of(meta):
     return None
 
 
-def config_sha256(valvetrain, config, work):
+def engine_hash_and_build(valvetrain, config, work):
     """The engine file's hash as `valvetrain simulate` records it (a 1 ms kinematic run), and the
     build's revision."""
     probe = work / "probe.csv"
@@ -216,7 +216,7 @@ def main():
     a.out_dir.mkdir(parents=True, exist_ok=True)
     work = a.work or a.out_dir / "runs"
     work.mkdir(parents=True, exist_ok=True)
-    sha, build = config_sha256(a.valvetrain, a.config, work)
+    sha, build = engine_hash_and_build(a.valvetrain, a.config, work)
     study = {"config": a.config, "config_sha256": sha, "revolutions": a.revolutions, "active": a.active,
              "realtime_args": a.realtime_args, "speeds": {}}
     for rpm in speeds:

@@ -941,7 +941,7 @@ void RealtimeModel::output(Sample& out) {
   const auto element_details = [&](std::size_t i) { return out.want_element_details || (i < always.size() && always[i]); };
   bool details = out.want_element_details;  // the shaft at the cams: for any element that wants its details
   for (std::size_t i = 0; i < always.size() && !details; ++i) details = always[i];
-  const int nc = static_cast<int>(elements_.size());
+  const int nc = static_cast<int>(elements_.size());  // the slopes follow the deflections in cy, cz
   const auto part_outputs = [&](const ShaftPart& p, const double* load, double* at_nodes, double* at_cams) {
     if (!nodes_wanted && !details) return;
     std::copy(x_.data() + p.offset, x_.data() + p.offset + p.modes, s.output_in.data());
@@ -952,7 +952,6 @@ void RealtimeModel::output(Sample& out) {
   part_outputs(s.y, s.loads.data(), out.node_deflection_y_m.data(), s.cy.data());
   part_outputs(s.z, s.loads.data() + nc, out.node_deflection_z_m.data(), s.cz.data());
   part_outputs(s.torsion, s.loads.data() + 2 * nc, out.node_angular_deviation_rad.data(), s.cphi.data());
-  // The slopes follow the deflections in cy, cz.
   const double* xt = x_.data() + s.torsion.offset;
   const double* vt = v_.data() + s.torsion.offset;
   if (prescribed_drive_) {
