@@ -47,6 +47,7 @@ add_library(vt_model
   src/model/reduced_element.cpp
   src/model/seat_restitution.cpp
   src/model/modal_kernels.cpp
+  src/model/contact_balance.cpp
   src/model/cam_tappet_parameters.cpp
   src/model/realtime_model.cpp)
 target_include_directories(vt_model PUBLIC include)
@@ -182,7 +183,7 @@ if(CATKIN_ENABLE_TESTING)
   set(VT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set(VT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
   foreach(t modal_flow periodic_smoothing_spline cam_profile phasing names ehl_line_contact lubricant rigid_valve_train
-          camshaft_fe valve_train_element modal_reduction cam_tappet_contact modal_kernels)
+          camshaft_fe valve_train_element modal_reduction cam_tappet_contact modal_kernels contact_balance)
     catkin_add_gtest(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} vt_model vt_config ${GTEST_MAIN_LIBRARIES})
     target_compile_definitions(test_${t} PRIVATE VT_CONFIG_DIR="${VT_CONFIG_DIR}" VT_TEST_DATA="${VT_TEST_DATA}")

@@ -55,3 +55,33 @@ TEST(ModalKernels, DotProductsMatchEigenAtEverySize) {
     for (int j = 0; j < k; ++j) EXPECT_NEAR(out[j], as.col(j).dot(x) + bs.col(j).dot(y), 1e-13 * m) << m << " " << j;
   }
 }
+
+TEST(ModalKernels, ModalAccelerationsAndContactProjectionsMatchEigenAtEverySize) {
+  std::srand(13);
+  for (int m = 1; m <= 30; ++m) {
+    const Eigen::VectorXd base = Eigen::VectorXd::Random(m), input = Eigen::VectorXd::Random(m);
+    const Eigen::VectorXd rate = Eigen::VectorXd::Random(m), w2 = Eigen::VectorXd::Random(m);
+    const Eigen::VectorXd x = Eigen::VectorXd::Random(m), v = Eigen::VectorXd::Random(m);
+    const Eigen::MatrixXd b = Eigen::MatrixXd::Random(m, 3), c0 = Eigen::MatrixXd::Random(m, m);
+    const Eigen::MatrixXd c = c0 + c0.transpose();
+    const Eigen::Vector3d g = Eigen::Vector3d::Random();
+    const double f = 0.7, u_dot = -1.3;
+    const Eigen::VectorXd without_stiffness = base + input * f + rate * u_dot - b * g - c * v;
+    const Eigen::VectorXd with_stiffness = without_stiffness - w2.cwiseProduct(x);
+    Eigen::VectorXd a(m);
+    kernels::modal_accelerations(m, base.data(), input.data(), f, rate.data(), u_dot, b.data(), g.data(), c.data(),
+                                 v.data(), nullptr, x.data(), a.data());
+    EXPECT_LT((a - without_stiffness).cwiseAbs().maxCoeff(), tolerance(without_stiffness)) << m;
+    kernels::modal_accelerations(m, base.data(), input.data(), f, rate.data(), u_dot, b.data(), g.data(), c.data(),
+                                 v.data(), w2.data(), x.data(), a.data());
+    EXPECT_LT((a - with_stiffness).cwiseAbs().maxCoeff(), tolerance(with_stiffness)) << m;
+
+    double dx[3], dv[3];
+    kernels::contact_projections(b.data(), m, x.data(), v.data(), dx, dv);
+    const Eigen::Vector3d bx = b.transpose() * x, bv = b.transpose() * v;
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(dx[j], bx[j], tolerance(bx)) << m << " " << j;
+      EXPECT_NEAR(dv[j], bv[j], tolerance(bv)) << m << " " << j;
+    }
+  }
+}

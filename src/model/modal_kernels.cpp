@@ -1,17 +1,13 @@
 #include "modal_kernels.h"
 
+#include "function_clones.h"
+
 #include <utility>
 
-// Each entry point is compiled twice, for AVX2 + FMA and for the baseline, and the loader picks
-// by CPU; inside, the mode count is a compile-time constant for the common sizes, so the
-// loops unroll into registers (at a dozen modes a runtime-length loop spends more on its
-// bounds and remainders than on arithmetic: measured with callgrind).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define VT_CLONES __attribute__((target_clones("arch=haswell", "default")))
-#else
-#define VT_CLONES
-#endif
-#define VT_INLINE __attribute__((always_inline)) inline
+// Each entry point is compiled twice, for AVX2 + FMA and for the baseline (function_clones.h);
+// inside, the mode count is a compile-time constant for the common sizes, so the loops unroll
+// into registers (at a dozen modes a runtime-length loop spends more on its bounds and
+// remainders than on arithmetic: measured with callgrind).
 
 namespace valvetrain_hil::model::kernels {
 
@@ -34,29 +30,82 @@ VT_INLINE void projections(const double* b, int m_dyn, const double* x, const do
   }
 }
 
+// Four doubles in one value (GCC's vector extension: an AVX2 register in the x86-64-v3 clone,
+// two SSE2 ones in the baseline).
+using V4 = double __attribute__((vector_size(4 * sizeof(double))));
+
+/// R values held in registers while columns are added to them: R / 4 vectors and the rest as
+/// scalars. (As a plain array of R doubles, the accumulator of these loops was kept on the stack
+/// and stored and reloaded at every column: perf, the modal accelerations and the shaft's
+/// products latency-bound on the round trips.)
+template <int R>
+struct Registers {
+  static constexpr int kVectors = R / 4, kTail = R % 4;
+  V4 v[kVectors > 0 ? kVectors : 1];
+  double t[kTail > 0 ? kTail : 1];
+  VT_INLINE void set(const double* p) {
+    for (int k = 0; k < kVectors; ++k) __builtin_memcpy(&v[k], p + 4 * k, sizeof(V4));
+    for (int i = 0; i < kTail; ++i) t[i] = p[4 * kVectors + i];
+  }
+  VT_INLINE void zero() {
+    for (int k = 0; k < kVectors; ++k) v[k] = V4{};
+    for (int i = 0; i < kTail; ++i) t[i] = 0.0;
+  }
+  /// += s * col
+  VT_INLINE void add(const double* col, double s) {
+    for (int k = 0; k < kVectors; ++k) {
+      V4 c;
+      __builtin_memcpy(&c, col + 4 * k, sizeof c);
+      v[k] += c * s;
+    }
+    for (int i = 0; i < kTail; ++i) t[i] += col[4 * kVectors + i] * s;
+  }
+  /// -= p .* q
+  VT_INLINE void subtract_products(const double* p, const double* q) {
+    for (int k = 0; k < kVectors; ++k) {
+      V4 a, b;
+      __builtin_memcpy(&a, p + 4 * k, sizeof a);
+      __builtin_memcpy(&b, q + 4 * k, sizeof b);
+      v[k] -= a * b;
+    }
+    for (int i = 0; i < kTail; ++i) t[i] -= p[4 * kVectors + i] * q[4 * kVectors + i];
+  }
+  VT_INLINE void store(double* p) const {
+    for (int k = 0; k < kVectors; ++k) __builtin_memcpy(p + 4 * k, &v[k], sizeof(V4));
+    for (int i = 0; i < kTail; ++i) p[4 * kVectors + i] = t[i];
+  }
+};
+
 template <int M>
 VT_INLINE void accelerations(int m_dyn, const double* base, const double* input, double f, const double* rate,
                              double u_dot, const double* b, const double* g, const double* c, const double* v,
                              const double* w2, const double* x, double* a) {
-  const int m = M > 0 ? M : m_dyn;
-  double acc[M > 0 ? M : 1];
-  double* out = M > 0 ? acc : a;
+  if constexpr (M > 0) {
+    Registers<M> out;
+    out.set(base);
+    out.add(input, f);
+    out.add(rate, u_dot);
+    for (int j = 0; j < 3; ++j) out.add(b + j * M, -g[j]);
+    if (w2) out.subtract_products(w2, x);
+    // a -= C v column by column: no reductions.
+    for (int j = 0; j < M; ++j) out.add(c + j * M, -v[j]);
+    out.store(a);
+  } else {
+    const int m = m_dyn;
 #pragma omp simd
-  for (int i = 0; i < m; ++i)
-    out[i] = base[i] + input[i] * f + rate[i] * u_dot - b[i] * g[0] - b[i + m] * g[1] - b[i + 2 * m] * g[2];
-  if (w2) {
+    for (int i = 0; i < m; ++i)
+      a[i] = base[i] + input[i] * f + rate[i] * u_dot - b[i] * g[0] - b[i + m] * g[1] - b[i + 2 * m] * g[2];
+    if (w2) {
 #pragma omp simd
-    for (int i = 0; i < m; ++i) out[i] -= w2[i] * x[i];
+      for (int i = 0; i < m; ++i) a[i] -= w2[i] * x[i];
+    }
+    for (int j = 0; j < m; ++j) {
+      const double vj = v[j];
+      const double* cj = c + j * m;
+#pragma omp simd
+      for (int i = 0; i < m; ++i) a[i] -= cj[i] * vj;
+    }
   }
-  // a -= C v column by column: no reductions, the accumulator stays in registers.
-  for (int j = 0; j < m; ++j) {
-    const double vj = v[j];
-    const double* cj = c + j * m;
-#pragma omp simd
-    for (int i = 0; i < m; ++i) out[i] -= cj[i] * vj;
-  }
-  if constexpr (M > 0)
-    for (int i = 0; i < m; ++i) a[i] = acc[i];
 }
 
 template <int M>
@@ -90,42 +139,54 @@ VT_INLINE void dot_pairs_fixed(int m_dyn, int k, const double* a, const double* 
 template <int R>
 VT_INLINE void matvec_fixed(int rows_dyn, int cols, const double* a, const double* x, double alpha, bool accumulate,
                             double* y) {
-  const int rows = R > 0 ? R : rows_dyn;
-  double acc[R > 0 ? R : 1];
-  double* out = R > 0 ? acc : y;
-  for (int i = 0; i < rows; ++i) out[i] = accumulate ? y[i] : 0.0;
-  for (int j = 0; j < cols; ++j) {
-    const double s = alpha * x[j];
-    const double* aj = a + static_cast<long>(j) * rows;
+  if constexpr (R > 0) {
+    Registers<R> out;
+    if (accumulate)
+      out.set(y);
+    else
+      out.zero();
+    for (int j = 0; j < cols; ++j) out.add(a + static_cast<long>(j) * R, alpha * x[j]);
+    out.store(y);
+  } else {
+    const int rows = rows_dyn;
+    if (!accumulate)
+      for (int i = 0; i < rows; ++i) y[i] = 0.0;
+    for (int j = 0; j < cols; ++j) {
+      const double s = alpha * x[j];
+      const double* aj = a + static_cast<long>(j) * rows;
 #pragma omp simd
-    for (int i = 0; i < rows; ++i) out[i] += aj[i] * s;
+      for (int i = 0; i < rows; ++i) y[i] += aj[i] * s;
+    }
   }
-  if constexpr (R > 0)
-    for (int i = 0; i < rows; ++i) y[i] = acc[i];
 }
 
 template <int R>
 VT_INLINE void matvec_pair_fixed(int rows_dyn, int cols, const double* a, const double* x, const double* v, double* y,
                                  double* z) {
-  const int rows = R > 0 ? R : rows_dyn;
-  double accy[R > 0 ? R : 1], accz[R > 0 ? R : 1];
-  double* oy = R > 0 ? accy : y;
-  double* oz = R > 0 ? accz : z;
-  for (int i = 0; i < rows; ++i) oy[i] = oz[i] = 0.0;
-  for (int j = 0; j < cols; ++j) {
-    const double sx = x[j], sv = v[j];
-    const double* aj = a + static_cast<long>(j) * rows;
+  if constexpr (R > 0) {
+    Registers<R> oy, oz;
+    oy.zero();
+    oz.zero();
+    for (int j = 0; j < cols; ++j) {
+      const double* aj = a + static_cast<long>(j) * R;
+      oy.add(aj, x[j]);
+      oz.add(aj, v[j]);
+    }
+    oy.store(y);
+    oz.store(z);
+  } else {
+    const int rows = rows_dyn;
+    for (int i = 0; i < rows; ++i) y[i] = z[i] = 0.0;
+    for (int j = 0; j < cols; ++j) {
+      const double sx = x[j], sv = v[j];
+      const double* aj = a + static_cast<long>(j) * rows;
 #pragma omp simd
-    for (int i = 0; i < rows; ++i) {
-      oy[i] += aj[i] * sx;
-      oz[i] += aj[i] * sv;
+      for (int i = 0; i < rows; ++i) {
+        y[i] += aj[i] * sx;
+        z[i] += aj[i] * sv;
+      }
     }
   }
-  if constexpr (R > 0)
-    for (int i = 0; i < rows; ++i) {
-      y[i] = accy[i];
-      z[i] = accz[i];
-    }
 }
 
 template <template <int> class F, int... Ms, typename... Args>

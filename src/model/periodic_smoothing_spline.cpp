@@ -1,5 +1,7 @@
 #include "valvetrain_hil/model/periodic_smoothing_spline.h"
 
+#include "function_clones.h"
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 
@@ -105,7 +107,7 @@ SplinePoint PeriodicSmoothingSpline::evaluate(double x) const {
   return evaluate(x, hint);
 }
 
-SplinePoint PeriodicSmoothingSpline::evaluate(double x, std::size_t& hint) const {
+VT_CLONES SplinePoint PeriodicSmoothingSpline::evaluate(double x, std::size_t& hint) const {
   double xw = x - x_[0];
   if (xw < 0.0 || xw >= period_) xw -= period_ * std::floor(xw / period_);
   if (xw >= period_) xw = 0.0;  // rounding at the top of the period

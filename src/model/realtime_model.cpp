@@ -1,5 +1,6 @@
 #include "valvetrain_hil/model/realtime_model.h"
 
+#include "function_clones.h"
 #include "modal_kernels.h"
 
 #include "valvetrain_hil/model/cam_tappet_parameters.h"
@@ -346,6 +347,9 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     f.inverse_mass.assign(static_cast<std::size_t>(n_), 1.0);
   }
   double c_coupling = 0.0;  // the damping left explicit: between modes
+  const std::size_t blocks = (elements_.size() + ContactBalanceLanes::kLanes - 1) / ContactBalanceLanes::kLanes;
+  balance_lanes_.resize(blocks);  // lanes past the last element stay idle
+  balance_state_.resize(blocks);
   for (auto& el : elements_) {
     load_base(el);
     for (const auto& b : el.bases) c_coupling = std::max(c_coupling, b->coupling_damping_bound());
@@ -487,12 +491,13 @@ const char* to_string(RealtimeScheme s) {
   return "?";
 }
 
-void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a, bool coupling_only) {
+VT_CLONES [[gnu::flatten]] void RealtimeModel::evaluate(double t, const double* x, const double* v, double* a, bool coupling_only) {
   ++evaluations_;
   Shaft& s = *shaft_;
   const DriveState drive = speed_.at(t);
   // Shaft motion at the cams: retained modes plus the other cams' last loads.
   const int so = s.y.offset, ns = n_ - so, nc = static_cast<int>(elements_.size());
+  constexpr int kLanes = ContactBalanceLanes::kLanes;
   kernels::matvec_pair(2 * nc, ns, s.motion_on_modes.data(), x + so, v + so, s.motion.data(), s.motion_rate.data());
   mv(s.motion_on_loads, s.loads.data(), s.motion.data(), 1.0, true);
   if (options_.shaft_inertia_at_cams)  // else it stays zero
@@ -520,11 +525,19 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
                                           el.lift.velocity_m_rad * drive.accel_rad_s2;
     el.u_ddot_shaft = el.base == 0 ? s.motion_accel[j] : 0.0;
     el.u_ddot += el.u_ddot_shaft;
-    el.forces = coupling_only
-                    ? el.model->coupling(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset,
-                                         stiffness_in_kicks_, el.forces, el.u_ddot_shaft)
-                    : el.model->evaluate(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, a + el.offset, el.forces,
-                                         ReducedElement::kNewtonTolerance_N, el.u_ddot_shaft);
+    // The element's evaluation (ReducedElement::evaluate, or coupling with coupling_only) in
+    // its three parts, the contact balances four elements at a time.
+    el.model->balance_inputs(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, el.u_ddot_shaft, el.forces,
+                             balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
+  }
+  for (std::size_t b = 0; b < balance_lanes_.size(); ++b)
+    solve_contact_balance(balance_lanes_[b], balance_state_[b], ReducedElement::kNewtonTolerance_N,
+                          ReducedElement::kNewtonIterations);
+  for (auto& el : elements_) {
+    const int j = el.cam;
+    el.forces = ReducedElement::forces_of(balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
+    el.model->accelerations(x + el.offset, v + el.offset, el.u, el.u_dot, el.forces.correction_N.data(), a + el.offset,
+                            !coupling_only || stiffness_in_kicks_, !coupling_only);
     const double fn = el.forces.contact_N[0];
     el.lub.normal_force = fn;
     cam_tappet_lubrication<double>(el.contact, el.lift.lift_m, el.lift.velocity_m_rad,
@@ -547,6 +560,8 @@ void RealtimeModel::evaluate(double t, const double* x, const double* v, double*
 }
 
 void RealtimeModel::load_base(Element& el) {
+  constexpr int kLanes = ContactBalanceLanes::kLanes;
+  el.model->balance_lane(balance_lanes_[static_cast<std::size_t>(el.cam / kLanes)], el.cam % kLanes);
   for (int k = 0; k < 2; ++k)
     if (flows_[k].h > 0.0)
       for (int i = 0; i < el.slots; ++i)
@@ -661,7 +676,7 @@ void RealtimeModel::seat_contacts(double h) {
   }
 }
 
-void RealtimeModel::update_films(double h) {
+VT_CLONES void RealtimeModel::update_films(double h) {
   for (auto& el : elements_) {
     if (!(el.lub.normal_force > 0.0) || !(el.rho > 0.0)) continue;  // separated: film held
     const double target = el.lub.film_dh_m;
@@ -682,7 +697,7 @@ void RealtimeModel::update_films(double h) {
   }
 }
 
-void RealtimeModel::store_shaft_accelerations(const double* v) {
+VT_CLONES void RealtimeModel::store_shaft_accelerations(const double* v) {
   const Shaft& s = *shaft_;
   for (int i = s.y.offset; i < n_; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -691,7 +706,7 @@ void RealtimeModel::store_shaft_accelerations(const double* v) {
   }
 }
 
-bool RealtimeModel::step(double h) {
+VT_CLONES bool RealtimeModel::step(double h) {
   // Kick, exact flow of each coordinate's own damping (and, in the trigonometric scheme, its
   // stiffness), kick (modal_flow.h). a_ holds the kicked accelerations of the last evaluation.
   const Flows& f = flows_for(h);
@@ -799,7 +814,7 @@ bool RealtimeModel::advance_to(double t) {
   return true;
 }
 
-void RealtimeModel::save_step_start() {
+VT_CLONES void RealtimeModel::save_step_start() {
   StepStart& s = *step_start_;
   s.x = x_;
   s.v = v_;
@@ -923,7 +938,7 @@ void RealtimeModel::reset(double t0) {
   for (auto& el : elements_) el.seat_impulse_m_s = 0.0;
 }
 
-void RealtimeModel::output(Sample& out) {
+VT_CLONES void RealtimeModel::output(Sample& out) {
   Shaft& s = *shaft_;  // work space only
   const DriveState drive = speed_.at(t_);
   out.time_s = t_;

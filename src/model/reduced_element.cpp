@@ -101,6 +101,7 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
     held_[j] = in_base_[j] && 1.0 - laws_[j].stiffness_N_m * residual_(j, j) < kHeldRetainedShare;
   res_const_ = b.transpose() * g_res_const_;
   res_input_ = b.transpose() * g_res_input_;
+  balance_lane(balance_, 0);
   valve_row_ = phi.row(ValveTrainElement::kValveLower).transpose();
   valve_row_damping_ = -valve_row_.cwiseProduct(modal_damping_.diagonal());
   valve_row_stiffness_ = valve_row_.cwiseProduct(omega2_);
@@ -121,60 +122,68 @@ ReducedElement::Forces ReducedElement::coupling(const double* eta, const double*
                                                           kNewtonTolerance_N, u_ddot_shaft);
 }
 
+void ReducedElement::balance_inputs(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
+                                    double u_ddot_shaft, const Forces& warm, ContactBalanceState& s, int lane) const {
+  double d[kContacts], r[kContacts];
+  kernels::contact_projections(phi_t_b_.data(), modes(), eta, eta_dot, d, r);
+  for (int j = 0; j < kContacts; ++j) {
+    s.projection[j][lane] = d[j];
+    s.projection_rate[j][lane] = r[j];
+    s.g[j][lane] = warm.correction_N[j];
+  }
+  s.u[lane] = u;
+  s.u_dot[lane] = u_dot;
+  s.u_ddot[lane] = u_ddot;
+  s.u_ddot_shaft[lane] = u_ddot_shaft;
+}
+
+void ReducedElement::balance_lane(ContactBalanceLanes& p, int lane) const {
+  p.k_in[lane] = k_ct_;
+  p.c_in[lane] = c_ct_;
+  for (int i = 0; i < kContacts; ++i) {
+    for (int j = 0; j < kContacts; ++j) p.r[i][j][lane] = residual_(i, j);
+    const ContactLaw& law = laws_[i];
+    p.k[i][lane] = law.stiffness_N_m;
+    p.c[i][lane] = law.damping_Ns_m;
+    p.w[i][lane] = law.width_m;
+    p.inv_2w[i][lane] = law.width_m > 0.0 ? 1.0 / (2.0 * law.width_m) : 0.0;
+    p.gap[i][lane] = gap_[i];
+    p.in_base[i][lane] = in_base_[i] ? 1.0 : 0.0;
+    p.held[i][lane] = held_[i] ? 1.0 : 0.0;
+    p.has_law[i][lane] = i < 2 || seat_law_ ? 1.0 : 0.0;
+    // The residual part quasi-static: the dropped modes' static share of the constant loads and
+    // the input, their inertia to first order (the shaft's share matched), their damping.
+    p.d_const[i][lane] = res_const_[i] - gap_[i];
+    p.d_f[i][lane] = res_input_[i];
+    p.d_u[i][lane] = input_coeff_[i];
+    p.d_u_dot[i][lane] = res_damping_[i];
+    p.d_u_ddot[i][lane] = res_inertia_[i];
+    p.d_shaft[i][lane] = res_inertia_shaft_[i];
+    p.rate_u_dot[i][lane] = res_input_[i] * k_ct_ + input_coeff_[i];
+  }
+}
+
+void ReducedElement::accelerations(const double* eta, const double* eta_dot, double u, double u_dot, const double* g,
+                                   double* eta_ddot, bool own_stiffness, bool own_damping) const {
+  const double f_in = k_ct_ * u + c_ct_ * u_dot;
+  kernels::modal_accelerations(modes(), modal_const_.data(), modal_input_.data(), f_in, modal_input_rate_.data(), u_dot,
+                               phi_t_b_.data(), g, own_damping ? modal_damping_.data() : modal_damping_coupling_.data(),
+                               eta_dot, own_stiffness ? omega2_.data() : nullptr, eta, eta_ddot);
+}
+
 template <bool kOwnStiffness, bool kOwnDamping>
 ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const double* eta_dot,
                                                      double u, double u_dot, double u_ddot,
                                                      double* eta_ddot, const Forces& warm,
                                                      double tolerance_N, double u_ddot_shaft) const {
-  // Plain loops over the modes: at a dozen modes Eigen's dynamic-size products cost more in
-  // dispatch than in arithmetic (perf: they were half of the step).
-  const int m = modes();
-  const double* bt = phi_t_b_.data();  // column j: contact j's modal participation
-  const double f_in = k_ct_ * u + c_ct_ * u_dot;
-  // Compressions without the corrections, and their rates (residual part quasi-static).
-  double d_lin[kContacts], rate[kContacts];
-  kernels::contact_projections(bt, m, eta, eta_dot, d_lin, rate);
-  for (int j = 0; j < kContacts; ++j) {
-    d_lin[j] += res_const_[j] - gap_[j] + res_input_[j] * f_in + res_inertia_[j] * u_ddot +
-                res_inertia_shaft_[j] * u_ddot_shaft + input_coeff_[j] * u + res_damping_[j] * u_dot;
-    rate[j] += (res_input_[j] * k_ct_ + input_coeff_[j]) * u_dot;
-  }
-  // Corrections g (actual force minus the base model's linear force) from
-  // g = F(d_lin - R g): Newton on three unknowns from the previous evaluation's answer.
-  Forces out;
-  Eigen::Vector3d& g = out.correction_N;
-  g = warm.correction_N;
-  for (int it = 0; it < kNewtonIterations; ++it) {
-    const Eigen::Vector3d d = Eigen::Vector3d(d_lin[0], d_lin[1], d_lin[2]) - residual_ * g;
-    Eigen::Vector3d res, slope;
-    for (int j = 0; j < kContacts; ++j) {
-      // The base model's linear spring acts on a.q (+ the cam input), without the gap.
-      const double lin = in_base_[j] ? laws_[j].stiffness_N_m * (d[j] + gap_[j]) + laws_[j].damping_Ns_m * rate[j] : 0.0;
-      if (held_[j]) {  // the base's spring as it is: no correction
-        out.contact_N[j] = std::max(lin, 0.0);
-        res[j] = g[j];
-        slope[j] = 0.0;
-        continue;
-      }
-      const ContactForce cf = j == 2 && !seat_law_ ? ContactForce() : model::evaluate(laws_[j], d[j], rate[j]);
-      const double dlin = in_base_[j] ? laws_[j].stiffness_N_m : 0.0;
-      out.contact_N[j] = cf.force_N;
-      res[j] = g[j] - (cf.force_N - lin);
-      slope[j] = cf.d_force_d_compression - dlin;
-    }
-    out.compression_m = d;
-    if (res.lpNorm<Eigen::Infinity>() < tolerance_N) break;  // the warm start often is the answer
-    // J = I + diag(slope) R; a 3x3 inverse in closed form (cheaper than a pivoting LU). An open
-    // base contact's diagonal is 1 - k R_jj, 0 for a contact held_closed() (which keeps slope
-    // 0); base contacts open together, det(I - K R) over them (measured >= 6.8e-7 at 1.05-8 kHz on
-    // the default engine; a non-finite step is reported, RealtimeModel::step).
-    const Eigen::Matrix3d jac = Eigen::Matrix3d::Identity() + slope.asDiagonal() * residual_;
-    g -= jac.inverse() * res;
-  }
-  out.compression_rate_m_s = Eigen::Vector3d(rate[0], rate[1], rate[2]);
-  const double* c = kOwnDamping ? modal_damping_.data() : modal_damping_coupling_.data();
-  kernels::modal_accelerations(m, modal_const_.data(), modal_input_.data(), f_in, modal_input_rate_.data(), u_dot, bt,
-                               g.data(), c, eta_dot, kOwnStiffness ? omega2_.data() : nullptr, eta, eta_ddot);
+  // Corrections g (actual force minus the base model's linear force) from g = F(d_lin - R g):
+  // Newton on three unknowns from the previous evaluation's answer, in lane 0 of the balance
+  // the real-time model solves four elements at a time.
+  ContactBalanceState s;
+  balance_inputs(eta, eta_dot, u, u_dot, u_ddot, u_ddot_shaft, warm, s, 0);
+  solve_contact_balance(balance_, s, tolerance_N, kNewtonIterations);
+  const Forces out = forces_of(s, 0);
+  accelerations(eta, eta_dot, u, u_dot, out.correction_N.data(), eta_ddot, kOwnStiffness, kOwnDamping);
   return out;
 }
 

@@ -209,6 +209,10 @@ class RealtimeModel {
   std::vector<Element> elements_;
   std::vector<CamProfile> profiles_;
   int n_ = 0;  // modal coordinates in all
+  // The elements' contact balances, four to a block (element j in block j / 4, lane j % 4),
+  // solved side by side in each evaluation; a lane holds its element's base (load_base).
+  std::vector<ContactBalanceLanes> balance_lanes_;
+  std::vector<ContactBalanceState> balance_state_;
   std::vector<double> x_, v_, v_pred_;
   std::vector<double> a_;  // coupling accelerations of the last evaluation
   // The shaft coordinates' full accelerations of the last step, for the elements' input

@@ -10,6 +10,7 @@
 // matrices have a fixed maximum size.
 #pragma once
 
+#include "valvetrain_hil/model/contact_balance.h"
 #include "valvetrain_hil/model/contact_law.h"
 #include "valvetrain_hil/model/engine_parameters.h"
 #include "valvetrain_hil/model/modal_reduction.h"
@@ -145,6 +146,30 @@ class ReducedElement {
                   double u_ddot, double* eta_ddot, const Forces& warm = Forces(),
                   double tolerance_N = kNewtonTolerance_N, double u_ddot_shaft = 0.0) const;
 
+  /// evaluate() in its three parts, for a caller that solves several elements' balances side
+  /// by side (RealtimeModel: solve_contact_balance over ContactBalanceLanes):
+  ///  - the balance's inputs (the modal state's share of each contact's compression and its
+  ///    rate, the input, the warm start) into lane `lane` of `s`;
+  void balance_inputs(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
+                      double u_ddot_shaft, const Forces& warm, ContactBalanceState& s, int lane) const;
+  ///  - this element's balance as lane `lane` of `lanes` (its base's: set again after a switch);
+  void balance_lane(ContactBalanceLanes& lanes, int lane) const;
+  ///  - the modal accelerations for the balance's corrections g (3), as coupling() with
+  ///    own_damping false, evaluate() with both true.
+  void accelerations(const double* eta, const double* eta_dot, double u, double u_dot, const double* g,
+                     double* eta_ddot, bool own_stiffness, bool own_damping) const;
+  /// Lane `lane` of a solved balance as an evaluation's forces.
+  static Forces forces_of(const ContactBalanceState& s, int lane) {
+    Forces f;
+    for (int j = 0; j < kContacts; ++j) {
+      f.contact_N[j] = s.force[j][lane];
+      f.correction_N[j] = s.g[j][lane];
+      f.compression_m[j] = s.compression[j][lane];
+      f.compression_rate_m_s[j] = s.rate[j][lane];
+    }
+    return f;
+  }
+
   /// As evaluate(), without each mode's own damping (-c_ii eta_i') and, unless
   /// with_own_stiffness, its own stiffness (-w_i^2 eta_i): the accelerations for a scheme that
   /// integrates those exactly (modal_flow.h).
@@ -222,6 +247,7 @@ class ReducedElement {
   bool in_base_[kContacts] = {true, true, false};
   bool seat_law_ = true;  // false: the open base's seat acts by impacts only
   bool held_[kContacts] = {false, false, false};  // held_closed()
+  ContactBalanceLanes balance_;  // lane 0 this element's, for evaluate() alone
   ModalVector valve_row_;
   ModalVector valve_row_damping_, valve_row_stiffness_;  // -row .* c_ii, row .* w_i^2
 };
