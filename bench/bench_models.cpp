@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   out["reference_over_naive"] = (ref.simulated_s / ref.wall_s) / (naive.simulated_s / naive.wall_s);
   std::printf("reference set-up: %.0fx the naive one at the same tolerance\n", out["reference_over_naive"].get<double>());
   out["realtime"]["cutoff_hz"] = model::RealtimeModelOptions().cutoff_hz;
+  out["realtime"]["simd_variant"] = model::RealtimeModel::simd_variant();
   out["realtime"]["step_s"] = probe.step_s();
   out["realtime"]["modal_coordinates"] = probe.retained().coordinates;
   out["reference"]["integrator"] = "cvode-bdf";
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
   std::printf("real-time model: RTF %.1f, the median of %zu runs (%.1f to %.1f; bar %.0f: %s), %.0fx the reference set-up\n",
               rt.simulated_s / rt.wall_s, rt_runs.size(), runs.front().get<double>(), runs.back().get<double>(), bar,
               rt.simulated_s / rt.wall_s >= bar ? "met" : "NOT met", out["realtime_over_reference"].get<double>());
+  std::printf("  (its vector code: the %s variant on this CPU)\n", model::RealtimeModel::simd_variant());
 
   // Cost against the number of active elements.
   std::printf("real-time model against active elements:\n");

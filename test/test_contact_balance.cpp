@@ -104,6 +104,13 @@ void random_lane(std::mt19937& rng, ContactBalanceLanes& p, ContactBalanceState&
   s.u_ddot_shaft[l] = 10.0 * sym(rng);
 }
 
+/// Four random lanes solved together; `in` the state they started from.
+void solve_random_lanes(std::mt19937& rng, ContactBalanceLanes& p, ContactBalanceState& s, ContactBalanceState& in) {
+  for (int l = 0; l < kL; ++l) random_lane(rng, p, s, l);
+  in = s;
+  valvetrain_hil::model::solve_contact_balance(p, s, kTolerance_N, kIterations);
+}
+
 double relative(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
 }  // namespace
 
@@ -112,10 +119,8 @@ TEST(ContactBalance, FourLanesMatchAScalarNewtonLaneByLane) {
   int cases = 0, newton_steps = 0, carrying = 0, open = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     ContactBalanceLanes p;
-    ContactBalanceState s;
-    for (int l = 0; l < kL; ++l) random_lane(rng, p, s, l);
-    const ContactBalanceState in = s;
-    valvetrain_hil::model::solve_contact_balance(p, s, kTolerance_N, kIterations);
+    ContactBalanceState s, in;
+    solve_random_lanes(rng, p, s, in);
     for (int l = 0; l < kL; ++l) {
       const Scalar expected = solve_one(p, in, l);
       ++cases;
@@ -141,10 +146,8 @@ TEST(ContactBalance, ALaneSolvedWithOthersIsTheLaneSolvedAlone) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 500; ++trial) {
     ContactBalanceLanes p;
-    ContactBalanceState s;
-    for (int l = 0; l < kL; ++l) random_lane(rng, p, s, l);
-    const ContactBalanceState in = s;
-    valvetrain_hil::model::solve_contact_balance(p, s, kTolerance_N, kIterations);
+    ContactBalanceState s, in;
+    solve_random_lanes(rng, p, s, in);
     for (int l = 0; l < kL; ++l) {
       ContactBalanceLanes alone;
       ContactBalanceState one;

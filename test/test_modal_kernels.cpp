@@ -85,3 +85,15 @@ TEST(ModalKernels, ModalAccelerationsAndContactProjectionsMatchEigenAtEverySize)
     }
   }
 }
+
+TEST(ModalKernels, ACpuWithX8664V3RunsThatVariant) {
+  // The loader picks the clones by the CPU (function_clones.h). Named "arch=haswell" they were
+  // picked by __builtin_cpu_is("haswell"), so every AMD CPU ran the baseline variants (this
+  // machine's AMD EPYC included, while callgrind counted the AVX2 ones).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  if (!__builtin_cpu_supports("x86-64-v3")) GTEST_SKIP() << "this CPU has not x86-64-v3's features";
+  EXPECT_STREQ(kernels::variant(), "x86-64-v3");
+#else
+  GTEST_SKIP() << "the clones are GCC's on x86-64";
+#endif
+}

@@ -30,7 +30,7 @@ void ContactBalanceLanes::clear_lane(int lane) {
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace {
-// Four lanes in one value (GCC's vector extension: one AVX2 register in the haswell clone, two
+// Four lanes in one value (GCC's vector extension: one AVX2 register in the x86-64-v3 clone, two
 // SSE2 ones in the baseline); comparisons give lane masks, `mask ? a : b` selects by lane.
 using Lanes = double __attribute__((vector_size(sizeof(double) * kL)));
 using Mask = long long __attribute__((vector_size(sizeof(double) * kL)));

@@ -10,7 +10,8 @@
 #pragma once
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define VT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define VT_CLONE_LEVEL "arch=x86-64-v3"
+#define VT_CLONES __attribute__((target_clones(VT_CLONE_LEVEL, "default")))
 #else
 #define VT_CLONES
 #endif

@@ -233,6 +233,15 @@ struct DotPairs {
 };
 }  // namespace
 
+#ifdef VT_CLONE_LEVEL
+// Function multiversions chosen by the same test as the clones (VT_CLONE_LEVEL).
+__attribute__((target("default"))) static const char* variant_chosen() { return "baseline"; }
+__attribute__((target(VT_CLONE_LEVEL))) static const char* variant_chosen() { return "x86-64-v3"; }
+const char* variant() { return variant_chosen(); }
+#else
+const char* variant() { return "baseline"; }
+#endif
+
 VT_CLONES void dot_pairs(int m, int k, const double* a, const double* x, const double* b, const double* y,
                          double* out) {
   dispatch<DotPairs>(m, std::make_integer_sequence<int, kFixedUpTo>(), m, k, a, x, b, y, out);

@@ -5,6 +5,9 @@
 
 namespace valvetrain_hil::model::kernels {
 
+/// The variant of the clones this CPU runs: "x86-64-v3" (AVX2, FMA) or "baseline".
+const char* variant();
+
 /// For the three columns b_j (m each, contiguous): dx[j] = b_j . x, dv[j] = b_j . v.
 void contact_projections(const double* b, int m, const double* x, const double* v, double* dx, double* dv);
 

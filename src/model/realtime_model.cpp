@@ -464,6 +464,8 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
 
 RealtimeModel::~RealtimeModel() = default;
 
+const char* RealtimeModel::simd_variant() { return kernels::variant(); }
+
 void RealtimeModel::set_oil_temperature(double temperature_K) {
   oil_temperature_K_ = temperature_K;
   const double eta = viscosity_at(lubricant_, temperature_K);

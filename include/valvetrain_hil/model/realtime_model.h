@@ -160,6 +160,10 @@ class RealtimeModel {
   long steps_taken() const { return steps_; }
   long evaluations() const { return evaluations_; }
 
+  /// The variant of the step's vector code this CPU runs: "x86-64-v3" (AVX2 and FMA, chosen at
+  /// load time where the CPU has them) or "baseline".
+  static const char* simd_variant();
+
   /// What the reduction kept.
   struct Retained {
     std::vector<double> element_hz;       ///< first element's modes (each element alike)
