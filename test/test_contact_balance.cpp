@@ -140,6 +140,31 @@ TEST(ContactBalance, FourLanesMatchAScalarNewtonLaneByLane) {
   EXPECT_GT(open, cases / 3);
 }
 
+TEST(ContactBalance, ANonFiniteCompressionGivesANonFiniteForceAsTheScalarLawDoes) {
+  // RealtimeModel::step names the contact where a run went non-finite from its force: the
+  // selects must carry a NaN through as contact_law.h's evaluate() does, in a law's contact and
+  // in a held one, and leave the other lanes alone.
+  std::mt19937 rng(3);
+  ContactBalanceLanes p;
+  ContactBalanceState s, in;
+  for (int l = 0; l < kL; ++l) random_lane(rng, p, s, l);
+  for (int j = 0; j < kC; ++j) {
+    p.has_law[j][1] = 1.0;
+    p.held[j][1] = 0.0;
+    p.in_base[j][2] = 1.0;
+    p.held[j][2] = 1.0;
+  }
+  s.projection[0][1] = s.projection[0][2] = std::nan("");
+  in = s;
+  valvetrain_hil::model::solve_contact_balance(p, s, kTolerance_N, kIterations);
+  EXPECT_TRUE(std::isnan(s.force[0][1])) << "a law's contact";
+  EXPECT_TRUE(std::isnan(s.force[0][2])) << "a held contact";
+  for (int l : {0, 3}) {
+    const Scalar expected = solve_one(p, in, l);
+    for (int j = 0; j < kC; ++j) EXPECT_LT(relative(s.force[j][l], expected.force[j]), 1e-7) << "lane " << l;
+  }
+}
+
 TEST(ContactBalance, ALaneSolvedWithOthersIsTheLaneSolvedAlone) {
   // Lanes that stop early are not moved by the others' further iterations: each lane alone
   // (the others idle) gives the same bits as all four together.

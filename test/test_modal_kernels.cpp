@@ -62,8 +62,8 @@ TEST(ModalKernels, ModalAccelerationsAndContactProjectionsMatchEigenAtEverySize)
     const Eigen::VectorXd base = Eigen::VectorXd::Random(m), input = Eigen::VectorXd::Random(m);
     const Eigen::VectorXd rate = Eigen::VectorXd::Random(m), w2 = Eigen::VectorXd::Random(m);
     const Eigen::VectorXd x = Eigen::VectorXd::Random(m), v = Eigen::VectorXd::Random(m);
-    const Eigen::MatrixXd b = Eigen::MatrixXd::Random(m, 3), c0 = Eigen::MatrixXd::Random(m, m);
-    const Eigen::MatrixXd c = c0 + c0.transpose();
+    // C not symmetric, so that a kernel reading C^T where it means C would fail
+    const Eigen::MatrixXd b = Eigen::MatrixXd::Random(m, 3), c = Eigen::MatrixXd::Random(m, m);
     const Eigen::Vector3d g = Eigen::Vector3d::Random();
     const double f = 0.7, u_dot = -1.3;
     const Eigen::VectorXd without_stiffness = base + input * f + rate * u_dot - b * g - c * v;
@@ -89,10 +89,10 @@ TEST(ModalKernels, ModalAccelerationsAndContactProjectionsMatchEigenAtEverySize)
 TEST(ModalKernels, ACpuWithX8664V3RunsThatVariant) {
   // The loader picks the clones by the CPU (function_clones.h). Named "arch=haswell" they were
   // picked by __builtin_cpu_is("haswell"), so every AMD CPU ran the baseline variants (this
-  // machine's AMD EPYC included, while callgrind counted the AVX2 ones).
+  // machine's AMD EPYC included, while callgrind counted the AVX2 ones). The report is chosen by
+  // the same level's test as the clones and names the level.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-  if (!__builtin_cpu_supports("x86-64-v3")) GTEST_SKIP() << "this CPU has not x86-64-v3's features";
-  EXPECT_STREQ(kernels::variant(), "x86-64-v3");
+  EXPECT_STREQ(kernels::variant(), __builtin_cpu_supports("x86-64-v3") ? "x86-64-v3" : "baseline");
 #else
   GTEST_SKIP() << "the clones are GCC's on x86-64";
 #endif

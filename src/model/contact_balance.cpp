@@ -80,7 +80,8 @@ VT_CLONES void solve_contact_balance(const ContactBalanceLanes& p, ContactBalanc
       const Lanes fade = linear_range ? one : x;
       const Lanes d_fade = linear_range ? zero : inv_2w;
       const Lanes f = elastic + c * rate * fade;
-      const Mask carries = (load(p.has_law[j]) != zero) & (d > -w) & (f > zero);
+      // (as contact_law.h's evaluate(): zero at d <= -w or f <= 0, so a NaN carries through)
+      const Mask carries = (load(p.has_law[j]) != zero) & !(d <= -w) & !(f <= zero);
       const Lanes law_force = carries ? f : zero;
       const Lanes law_slope = carries ? d_elastic + c * rate * d_fade : zero;
       res[j] = held ? g[j] : g[j] - (law_force - lin);
@@ -88,7 +89,7 @@ VT_CLONES void solve_contact_balance(const ContactBalanceLanes& p, ContactBalanc
       const Lanes size = res[j] < zero ? -res[j] : res[j];
       worst = (size > worst) | (size != size) ? size : worst;  // a NaN residual keeps its lane going
       // the evaluation's forces and compressions, for the lanes still going (it == 0: all)
-      store(s.force[j], going ? (held ? (lin > zero ? lin : zero) : law_force) : load(s.force[j]));
+      store(s.force[j], going ? (held ? (lin < zero ? zero : lin) : law_force) : load(s.force[j]));
       store(s.compression[j], going ? d : load(s.compression[j]));
     }
     going &= !(worst < tolerance);

@@ -4,9 +4,10 @@
 // Internal to the physics layer.
 //
 // The level is named by its ISA, not by a CPU: with "arch=haswell" the loader asks
-// __builtin_cpu_is("haswell"), which is false on any AMD CPU, so on this machine (AMD EPYC,
-// Zen 3) every clone ran its baseline variant while callgrind, whose synthetic CPU is an Intel
-// one, counted the AVX2 variants. "arch=x86-64-v3" tests the features themselves.
+// __builtin_cpu_is("haswell"), true only on CPUs libgcc classifies as Haswell and false on any
+// AMD CPU, so on this machine (AMD EPYC, Zen 3) every clone ran its baseline variant while
+// callgrind, whose synthetic CPU reports itself as a Haswell, counted the AVX2 variants.
+// "arch=x86-64-v3" tests the features themselves.
 #pragma once
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)

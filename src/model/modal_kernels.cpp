@@ -236,7 +236,7 @@ struct DotPairs {
 #ifdef VT_CLONE_LEVEL
 // Function multiversions chosen by the same test as the clones (VT_CLONE_LEVEL).
 __attribute__((target("default"))) static const char* variant_chosen() { return "baseline"; }
-__attribute__((target(VT_CLONE_LEVEL))) static const char* variant_chosen() { return "x86-64-v3"; }
+__attribute__((target(VT_CLONE_LEVEL))) static const char* variant_chosen() { return VT_CLONE_LEVEL + 5; }  // past "arch="
 const char* variant() { return variant_chosen(); }
 #else
 const char* variant() { return "baseline"; }
