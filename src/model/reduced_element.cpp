@@ -110,16 +110,14 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
 ReducedElement::Forces ReducedElement::evaluate(const double* eta, const double* eta_dot, double u,
                                                 double u_dot, double u_ddot, double* eta_ddot,
                                                 const Forces& warm, double tolerance_N, double u_ddot_shaft) const {
-  return evaluate_impl<true, true>(eta, eta_dot, u, u_dot, u_ddot, eta_ddot, warm, tolerance_N, u_ddot_shaft);
+  return evaluate_impl(eta, eta_dot, u, u_dot, u_ddot, eta_ddot, warm, tolerance_N, u_ddot_shaft, true, true);
 }
 
 ReducedElement::Forces ReducedElement::coupling(const double* eta, const double* eta_dot, double u,
                                                 double u_dot, double u_ddot, double* coupling,
                                                 bool with_own_stiffness, const Forces& warm, double u_ddot_shaft) const {
-  return with_own_stiffness ? evaluate_impl<true, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm,
-                                                         kNewtonTolerance_N, u_ddot_shaft)
-                            : evaluate_impl<false, false>(eta, eta_dot, u, u_dot, u_ddot, coupling, warm,
-                                                          kNewtonTolerance_N, u_ddot_shaft);
+  return evaluate_impl(eta, eta_dot, u, u_dot, u_ddot, coupling, warm, kNewtonTolerance_N, u_ddot_shaft,
+                       with_own_stiffness, false);
 }
 
 void ReducedElement::balance_inputs(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
@@ -171,11 +169,11 @@ void ReducedElement::accelerations(const double* eta, const double* eta_dot, dou
                                eta_dot, own_stiffness ? omega2_.data() : nullptr, eta, eta_ddot);
 }
 
-template <bool kOwnStiffness, bool kOwnDamping>
 ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const double* eta_dot,
                                                      double u, double u_dot, double u_ddot,
                                                      double* eta_ddot, const Forces& warm,
-                                                     double tolerance_N, double u_ddot_shaft) const {
+                                                     double tolerance_N, double u_ddot_shaft,
+                                                     bool own_stiffness, bool own_damping) const {
   // Corrections g (actual force minus the base model's linear force) from g = F(d_lin - R g):
   // Newton on three unknowns from the previous evaluation's answer, in lane 0 of the balance
   // the real-time model solves four elements at a time.
@@ -183,7 +181,7 @@ ReducedElement::Forces ReducedElement::evaluate_impl(const double* eta, const do
   balance_inputs(eta, eta_dot, u, u_dot, u_ddot, u_ddot_shaft, warm, s, 0);
   solve_contact_balance(balance_, s, tolerance_N, kNewtonIterations);
   const Forces out = forces_of(s, 0);
-  accelerations(eta, eta_dot, u, u_dot, out.correction_N.data(), eta_ddot, kOwnStiffness, kOwnDamping);
+  accelerations(eta, eta_dot, u, u_dot, out.correction_N.data(), eta_ddot, own_stiffness, own_damping);
   return out;
 }
 

@@ -222,9 +222,9 @@ class ReducedElement {
   ValveTrainElement full_;
   ModalBasis basis_;
   ModalByContact phi_t_b_;        // Phi^T B (m x 3)
-  template <bool kOwnStiffness, bool kOwnDamping>
   Forces evaluate_impl(const double* eta, const double* eta_dot, double u, double u_dot, double u_ddot,
-                       double* eta_ddot, const Forces& warm, double tolerance_N, double u_ddot_shaft) const;
+                       double* eta_ddot, const Forces& warm, double tolerance_N, double u_ddot_shaft,
+                       bool own_stiffness, bool own_damping) const;
 
   ModalMatrix modal_damping_;     // Phi^T C Phi (symmetric)
   ModalMatrix modal_damping_coupling_;  // the same without its diagonal
