@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """The real-time model's peaks against the reference's over many cam revolutions, with their
-uncertainty. With eight elements neither model repeats itself from one revolution to the next
-(the valves' opening impacts and their bounces on the seat differ: the reference's own peak cam
-force of one element moves by up to 9 % between revolutions), so a peak compared over the three
-revolutions of the fidelity test (test_realtime_fidelity.py) is a draw from that scatter. Here
-the peaks of each revolution after the first are averaged over many, and each element's error
+uncertainty. With eight elements neither model repeats its peaks exactly from one revolution to
+the next (the reference's by up to 6 %, the real-time model's by up to 11 %: its opening impacts
+move by how its 50 us steps fall on them), so a peak compared over the three revolutions of the
+fidelity test (test_realtime_fidelity.py) is a draw from that scatter. The reference is sampled
+at 200 kHz (--reference-sample-rate): its peaks are crests of 10-18 kHz ringing and impacts,
+which its 20 kHz samples catch anywhere on their flanks (that read as a scatter of up to 9 %
+before). Here the peaks of each revolution after the first are averaged over many, and each element's error
 (mean real-time peak over mean reference peak, minus one) comes with its standard error from the
 two models' scatter over the revolutions. An error within its target by less than two standard
 errors is not told apart from it.
@@ -19,7 +21,7 @@ The runs' CSVs (tens of MB each) go to --work (default OUT_DIR/runs).
 
 usage: fidelity_study.py VALVETRAIN CONFIG OUT_DIR [--revolutions 12] [--cam-rpm 700,900,1100]
                          [--active all|In.2,...] [--work DIR] [--reuse-reference]
-                         [--realtime-args "..."]"""
+                         [--realtime-args "..."] [--reference-sample-rate 200000]"""
 import argparse
 import json
 import pathlib
@@ -98,25 +100,40 @@ def peak_ratio(ref_peaks, rt_peaks):
     return ratio - 1, ratio * np.sqrt(rel2)
 
 
+def on_grid(ref, rt, names):
+    """The reference's columns at the real-time run's sample times: the reference may be sampled
+    a whole number of times finer (its peaks are read there, the film on the common grid)."""
+    t, t_rt = ref["time_s"], rt["time_s"]
+    step = int(round((t_rt[1] - t_rt[0]) / (t[1] - t[0]))) if len(t) > 1 and len(t_rt) > 1 else 1
+    first = int(np.argmin(np.abs(t - t_rt[0])))
+    coarse = {h: x[first::step] for h, x in ref.items()}
+    n = min(len(coarse["time_s"]), len(t_rt))
+    # The last sample of a duration may fall on one grid and not the other.
+    if step < 1 or abs(len(coarse["time_s"]) - len(t_rt)) > 1 or np.max(np.abs(coarse["time_s"][:n] - t_rt[:n])) > 1e-9:
+        sys.exit(f"{names[0]} and {names[1]}: their sample times differ ({len(t)} and {len(t_rt)} samples; "
+                 "the same --cam-rpm and --duration expected, the reference's sample rate a whole multiple of "
+                 "the real-time run's)")
+    return {h: x[:n] for h, x in coarse.items()}, {h: x[:n] for h, x in rt.items()}
+
+
 def compare(ref, rt, period, revolutions, names=("reference", "real-time run")):
-    t = ref["time_s"]
-    if len(t) != len(rt["time_s"]) or np.max(np.abs(t - rt["time_s"])) > 1e-9:
-        sys.exit(f"{names[0]} and {names[1]}: their sample times differ ({len(t)} and {len(rt['time_s'])} samples; "
-                 "the same --cam-rpm, --duration and sample rate expected)")
+    ref_on_grid, rt = on_grid(ref, rt, names)
+    t = rt["time_s"]
     windows = [(t > n * period) & (t <= (n + 1) * period) for n in range(1, revolutions)]
+    windows_ref = [(ref["time_s"] > n * period) & (ref["time_s"] <= (n + 1) * period) for n in range(1, revolutions)]
     settled = t > period
     elements = [h[: -len(".normal_force_N")] for h in ref if h.endswith(".normal_force_N")]
     out = {}
     for e in elements:
         row = {}
         for key, field, _ in QUANTITIES:
-            pa = [float(np.nanmax(np.abs(ref[f"{e}.{field}"][w]))) for w in windows]
+            pa = [float(np.nanmax(np.abs(ref[f"{e}.{field}"][w]))) for w in windows_ref]
             pb = [float(np.nanmax(np.abs(rt[f"{e}.{field}"][w]))) for w in windows]
             err, sem = peak_ratio(pa, pb)
             row[key] = {"error": float(err), "standard_error": float(sem),
                         "reference_spread": float((max(pa) - min(pa)) / np.mean(pa)),
                         "reference_peaks": pa, "realtime_peaks": pb}
-        fa, fb = ref[f"{e}.film_thickness_m"][settled], rt[f"{e}.film_thickness_m"][settled]
+        fa, fb = ref_on_grid[f"{e}.film_thickness_m"][settled], rt[f"{e}.film_thickness_m"][settled]
         both = ~np.isnan(fa) & ~np.isnan(fb)
         row["film_rms"] = {"error": float(np.sqrt(np.mean(fb[both] ** 2) / np.mean(fa[both] ** 2)) - 1)}
         out[e] = row
@@ -146,7 +163,9 @@ def write_readme(path, study):
     lines = ["# The real-time model's peaks over many revolutions", "",
              f"`make fidelity` (scripts/fidelity_study.py): {study['revolutions'] - 1} revolutions after the first, "
              f"elements {study['active']}, `{study['config']}`; realtime arguments: "
-             f"`{study['realtime_args'] or '(defaults)'}`. Each error is the mean real-time peak over the mean "
+             f"`{study['realtime_args'] or '(defaults)'}`; the reference sampled at "
+             f"{study.get('reference_sample_rate_hz', 20000) / 1000:g} kHz, the real-time model at its 20 kHz steps. "
+             "Each error is the mean real-time peak over the mean "
              "reference peak, minus one, +- its standard error from the two models' scatter over the revolutions; "
              "\"spread\" is the reference's own peak range over its revolutions.", ""]
     for rpm, case in study["speeds"].items():
@@ -206,6 +225,9 @@ def main():
     ap.add_argument("--work", type=pathlib.Path, help="where the runs' CSVs go (default OUT_DIR/runs)")
     ap.add_argument("--reuse-reference", action="store_true")
     ap.add_argument("--realtime-args", default="", help="further arguments of the real-time runs, one string")
+    ap.add_argument("--reference-sample-rate", type=int, default=200000,
+                    help="the reference runs' sample rate [Hz] (default 200000: above its 10-18 kHz ringing, whose "
+                         "crests 20 kHz samples miss; a whole multiple of the real-time runs' 20000)")
     a = ap.parse_args()
     if a.revolutions < 3:
         ap.error("--revolutions: at least 3 (two after the first, for a standard error)")
@@ -218,12 +240,13 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     sha, build = engine_hash_and_build(a.valvetrain, a.config, work)
     study = {"config": a.config, "config_sha256": sha, "revolutions": a.revolutions, "active": a.active,
-             "realtime_args": a.realtime_args, "speeds": {}}
+             "realtime_args": a.realtime_args, "reference_sample_rate_hz": a.reference_sample_rate, "speeds": {}}
     for rpm in speeds:
         period = 60.0 / rpm
         duration = a.revolutions * period
         tag = f"{rpm}_{a.revolutions}_{a.active.replace(',', '+')}"
-        ref_csv, rt_csv = work / f"reference_{tag}.csv", work / f"realtime_{tag}.csv"
+        ref_csv = work / f"reference_{tag}_{a.reference_sample_rate}Hz.csv"
+        rt_csv = work / f"realtime_{tag}.csv"
         reuse = False
         if a.reuse_reference and ref_csv.exists():
             meta = read_csv(ref_csv)[1]
@@ -243,7 +266,8 @@ def main():
                   f"a few minutes)...", flush=True)
             # Under another name until complete: an interrupted run leaves nothing to reuse.
             partial = ref_csv.with_suffix(".partial.csv")
-            wall = simulate(a.valvetrain, a.config, "reference", rpm, duration, a.active, partial)
+            wall = simulate(a.valvetrain, a.config, "reference", rpm, duration, a.active, partial,
+                            ["--sample-rate", str(a.reference_sample_rate)])
             partial.rename(ref_csv)
             print(f"  {wall:.0f} s", flush=True)
         wall = simulate(a.valvetrain, a.config, "realtime", rpm, duration, a.active, rt_csv,

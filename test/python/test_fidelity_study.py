@@ -17,16 +17,16 @@ import fidelity_study  # noqa: E402
 RPM, REVOLUTIONS, RATE = 1000, 6, 20000.0
 
 
-def synthetic_run(path, peaks, scale=1.0, film=1e-7, film_from=0.01, first_film=10.0):
+def synthetic_run(path, peaks, scale=1.0, film=1e-7, film_from=0.01, first_film=10.0, rate=RATE, centre=0.4):
     """A CSV as `valvetrain simulate` writes it: element E whose force, deflection and
     angle rise to peaks[n] (times scale) once in revolution n, on a floor well below them; its
     film `film` times (2 - the event's bump) where the bump exceeds film_from, else not reported
     (NaN), and first_film times thicker in the first revolution (which is not counted)."""
     period = 60.0 / RPM
-    t = np.arange(1, int(round(REVOLUTIONS * period * RATE)) + 1) / RATE
+    t = np.arange(1, int(round(REVOLUTIONS * period * rate)) + 1) / rate
     n = np.minimum((t / period).astype(int), REVOLUTIONS - 1)
     phase = (t % period) / period
-    bump = np.exp(-(((phase - 0.4) / 0.02) ** 2))  # one event per revolution
+    bump = np.exp(-(((phase - centre) / 0.02) ** 2))  # one event per revolution, at phase centre
     lift = np.asarray(peaks)[n] * bump + 0.1
     cols = {"time_s": t, "E.normal_force_N": 1000 * scale * lift, "E.deflection_normal_m": -2e-5 * scale * lift,
             "E.angular_deviation_rad": 1e-3 * scale * lift,
@@ -52,6 +52,27 @@ def test_the_peaks_ratio_is_read_from_every_revolution_after_the_first(tmp_path)
         assert out[key]["error"] == pytest.approx(expected, rel=1e-9), key
         assert out[key]["reference_peaks"] == pytest.approx(unit * (np.array(ref_peaks[1:]) + 0.1), rel=1e-9), key
     assert out["film_rms"]["error"] == pytest.approx(0.04, rel=1e-9)
+
+
+def test_a_reference_sampled_finer_has_its_peaks_read_at_its_own_rate(tmp_path):
+    # The reference at ten times the real-time run's rate: its peaks are the crests between the
+    # real-time run's samples; the film is compared on the common samples.
+    ref_peaks, rt_peaks = [5.0, 1.0, 1.02, 0.98, 1.01, 0.99], [3.0, 1.03, 1.05, 1.01, 1.04, 1.02]
+    between = 0.4 + 0.5 / (RATE * 60.0 / RPM)  # its crests half way between the real-time run's samples
+    ref = fidelity_study.read_csv(synthetic_run(tmp_path / "ref.csv", ref_peaks, rate=10 * RATE, centre=between))[0]
+    rt = fidelity_study.read_csv(synthetic_run(tmp_path / "rt.csv", rt_peaks, film=1.04e-7, centre=between))[0]
+    out = fidelity_study.compare(ref, rt, 60.0 / RPM, REVOLUTIONS)["E"]
+    reference_crest = [np.max(ref["E.normal_force_N"][(ref["time_s"] > n * 0.06) & (ref["time_s"] <= (n + 1) * 0.06)])
+                       for n in range(1, REVOLUTIONS)]
+    assert out["force"]["reference_peaks"] == pytest.approx(reference_crest, rel=1e-12)
+    # Read on the real-time run's samples alone, each crest would be missed.
+    coarse = fidelity_study.compare({h: x[9::10] for h, x in ref.items()}, rt, 60.0 / RPM, REVOLUTIONS)["E"]
+    assert np.all(np.array(coarse["force"]["reference_peaks"]) < (1 - 1e-5) * np.array(reference_crest))
+    assert out["film_rms"]["error"] == pytest.approx(0.04, rel=1e-9)
+    # A reference whose samples do not fall on the real-time run's is refused, with both names.
+    odd = fidelity_study.read_csv(synthetic_run(tmp_path / "odd.csv", ref_peaks, rate=1.5 * RATE))[0]
+    with pytest.raises(SystemExit, match="ref.csv and rt.csv: their sample times differ"):
+        fidelity_study.compare(odd, rt, 60.0 / RPM, REVOLUTIONS, ("ref.csv", "rt.csv"))
 
 
 def test_the_standard_error_is_the_scatter_of_the_ratio_over_many_drawn_studies():

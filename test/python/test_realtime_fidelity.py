@@ -2,22 +2,24 @@
 In.2 alone and all eight elements, over the three settled revolutions after the first (issue 4's
 fidelity list; the natural frequencies and In.2 at 700 r/min in detail are test_realtime_model,
 the valve acceleration test_realtime_valve_acceleration.py). A peak is taken in each revolution
-and the three averaged: neither model repeats itself from one revolution to the next with eight
-elements (the valves' opening impacts and their bounces on the seat differ; the reference's own
-peak cam force of In.2 at 1100 r/min is 2275, 2087 and 2115 N in revolutions 2-4), so one
-revolution's peak is a draw from that scatter; the single-revolution figures are printed beside.
-With one element the issue's peak targets are asserted (they are met); with eight they are not
-all met, and the measured levels are held, above the revolutions' scatter, so that they cannot get
-worse unseen; every number is printed (README, "Two models"): peak cam normal force (target
-3 %), film RMS over the cycle (target 5 %: over the samples where both models report a film,
-asserted; over each model's own samples, where a handful of thick-film samples with one model's
-contact carrying a vanishing load and the other's none weigh several per cent, held), peak
-bending deflection (target 5 %), peak angular deviation (target 5 %).
-The same three signals over the cycles are asserted too: their RMS within 2 % and their
-correlation above 0.93: where a peak misses, it is a crest (the 1.3 kHz torsional ringing's
-phase at the angle's peak, an impact at the force's)."""
+and the three averaged. The reference is sampled at 200 kHz: its peaks are crests of 10-18 kHz
+ringing and impacts, which its 20 kHz samples caught anywhere on their flanks (its peak cam force
+of In.2 at 1100 r/min with eight elements read 2294, 2123 and 2133 N in revolutions 2-4 through
+them, 2403, 2479 and 2454 N at 200 kHz), which earlier sessions took for the reference not
+repeating itself: with one element it repeats its peaks to 0.0 %; with eight they differ by up
+to 6 % between revolutions. The real-time model's are its 20 kHz steps' own. With one element the
+issue's peak targets are asserted (they are met); with eight they are not all met, and the
+measured levels are held so that they cannot get worse unseen; every number is printed (README,
+"Two models"): peak cam normal force (target 3 %; also low-passed at the cut-off, what the
+real-time model keeps), film RMS over the cycle (target 5 %: over the samples where both models
+report a film, asserted; over each model's own samples, where a handful of thick-film samples
+with one model's contact carrying a vanishing load and the other's none weigh several per cent,
+held), peak bending deflection (target 5 %), peak angular deviation (target 5 %).
+The same three signals over the cycles, on the real-time model's grid, are asserted too: their
+RMS within 2 % and their correlation above 0.93."""
 import numpy as np
 import pytest
+from scipy import signal
 
 from conftest import CONFIG, run_valvetrain
 
@@ -26,12 +28,17 @@ CASES = [(("In.2",), 700), (("In.2",), 900), (("In.2",), 1100), ("all", 700), ("
 
 
 REVOLUTIONS = 4  # the first settles the start; the peaks are averaged over the other three
+SAMPLE_HZ = 20000.0       # the real-time model's output grid (one step per sample)
+REFERENCE_HZ = 200000.0   # the reference's: its peaks are 10-18 kHz ringing and impacts, which
+                          # 20 kHz samples catch anywhere on their crests
+CUTOFF_HZ = 4000.0
 
 
 def run(tmp_path, model, active, rpm):
     out = tmp_path / f"{model}_{rpm}_{len(active)}.csv"
+    rate = REFERENCE_HZ if model == "reference" else SAMPLE_HZ
     args = ["simulate", CONFIG, "--model", model, "--cam-rpm", rpm, "--duration", REVOLUTIONS * 60 / rpm, "--out", out,
-            "--quiet"]
+            "--sample-rate", rate, "--quiet"]
     if active != "all":
         args += ["--active", ",".join(active)]
     run_valvetrain(*args, check=True)
@@ -41,15 +48,25 @@ def run(tmp_path, model, active, rpm):
     return {h: data[:, i] for i, h in enumerate(head)}
 
 
+def low_passed(x, sample_hz):
+    return signal.sosfiltfilt(signal.butter(4, CUTOFF_HZ, fs=sample_hz, output="sos"), np.nan_to_num(x))
+
+
 @pytest.mark.parametrize("active,rpm", CASES)
 def test_realtime_against_reference(tmp_path, active, rpm):
-    ref, rt = run(tmp_path, "reference", active, rpm), run(tmp_path, "realtime", active, rpm)
+    fine, rt = run(tmp_path, "reference", active, rpm), run(tmp_path, "realtime", active, rpm)
+    step = int(round(REFERENCE_HZ / SAMPLE_HZ))
+    n = min(len(rt["time_s"]), len(fine["time_s"][::step]))  # the last sample of a duration off both grids
+    ref = {h: x[::step][:n] for h, x in fine.items()}  # the reference on the real-time model's grid
+    rt = {h: x[:n] for h, x in rt.items()}
+    assert np.allclose(ref["time_s"], rt["time_s"], atol=1e-12, rtol=0), "the two models' sample grids differ"
     period = 60 / rpm
     t = ref["time_s"]
     k = t > period
     revolution = [(t > n * period) & (t <= (n + 1) * period) for n in range(1, REVOLUTIONS)]
+    revolution_fine = [(fine["time_s"] > n * period) & (fine["time_s"] <= (n + 1) * period) for n in range(1, REVOLUTIONS)]
     elements = sorted({h.rsplit(".", 1)[0] for h in ref if h.endswith(".normal_force_N")})
-    worst = {"force": 0.0, "film": 0.0, "film_common": 0.0, "bending": 0.0, "angle": 0.0}
+    worst = {"force": 0.0, "force_low_passed": 0.0, "film": 0.0, "film_common": 0.0, "bending": 0.0, "angle": 0.0}
     single = {"force": 0.0, "bending": 0.0, "angle": 0.0}  # the second revolution's peaks alone
     spread = 0.0  # the reference's own peak cam force, largest over smallest revolution
     # Beside the issue's peaks, the waveforms over the cycles: RMS and correlation of the same
@@ -61,7 +78,7 @@ def test_realtime_against_reference(tmp_path, active, rpm):
             a, b = ref[f"{e}.{q}"][k], rt[f"{e}.{q}"][k]
             waveform[q][0] = max(waveform[q][0], abs(np.sqrt(np.mean(b ** 2) / np.mean(a ** 2)) - 1))
             waveform[q][1] = min(waveform[q][1], np.corrcoef(a, b)[0, 1])
-        peaks = lambda d, q: [np.nanmax(np.abs(d[f"{e}.{q}"][m])) for m in revolution]  # noqa: E731
+        peaks = lambda d, q, revs=revolution: [np.nanmax(np.abs(d[f"{e}.{q}"][m])) for m in revs]  # noqa: E731
         rms = lambda d: np.sqrt(np.nanmean(d[f"{e}.film_thickness_m"][k] ** 2))  # noqa: E731
         # The film is reported only where the contact carries load: over the samples where
         # both models report one, the film is compared as such; over each model's own samples
@@ -72,40 +89,47 @@ def test_realtime_against_reference(tmp_path, active, rpm):
         worst["film_common"] = max(worst["film_common"], abs(np.sqrt(np.mean(fb[both] ** 2) / np.mean(fa[both] ** 2)) - 1))
         worst["film"] = max(worst["film"], abs(rms(rt) / rms(ref) - 1))
         for key, q in (("force", "normal_force_N"), ("bending", "deflection_normal_m"), ("angle", "angular_deviation_rad")):
-            pa, pb = peaks(ref, q), peaks(rt, q)
+            pa, pb = peaks(fine, q, revolution_fine), peaks(rt, q)
             worst[key] = max(worst[key], abs(np.mean(pb) / np.mean(pa) - 1))
             single[key] = max(single[key], abs(pb[0] / pa[0] - 1))
-        pa = peaks(ref, "normal_force_N")
+        pa = peaks(fine, "normal_force_N", revolution_fine)
         spread = max(spread, max(pa) / min(pa) - 1)
+        # The force's peaks below the cut-off, where the real-time model keeps what there is.
+        lp = {"fine": low_passed(fine[f"{e}.normal_force_N"], REFERENCE_HZ), "rt": low_passed(rt[f"{e}.normal_force_N"], SAMPLE_HZ)}
+        pa = [np.max(lp["fine"][m]) for m in revolution_fine]
+        pb = [np.max(lp["rt"][m]) for m in revolution]
+        worst["force_low_passed"] = max(worst["force_low_passed"], abs(np.mean(pb) / np.mean(pa) - 1))
     print(f"{len(elements)} element(s) at {rpm} r/min, worst over the elements: " +
           ", ".join(f"{q} {100 * v:.1f} %" for q, v in worst.items()))
     print("  peaks of the second revolution alone: " + ", ".join(f"{q} {100 * v:.1f} %" for q, v in single.items()) +
           f"; the reference's own peak cam force over its revolutions: {100 * spread:.1f} % apart at most")
     print("  over the cycle, worst over the elements: " +
           ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
-    # Measured: RMS within 1.3 % (In.2 at 1100 r/min, bending; eight at 1100 r/min, force), r >= 0.973
+    # Measured: RMS within 1.3 % (eight at 1100 r/min, force; In.2 at 1100 r/min, bending), r >= 0.970
     # (eight elements at 1100 r/min the lowest).
     for q, (rms_difference, r) in waveform.items():
         assert rms_difference < 0.02 and r > 0.93, q
     if active != "all":
         # One element: the issue's peak targets, met (measured worst of the three speeds: force
-        # 1.7 %, film 4.3 %, bending 3.4 %, angle 2.5 %, at 900 / 1100 r/min).
+        # 1.5 %, film 4.6 %, bending 3.4 %, angle 2.4 %, at 900 / 1100 r/min; the force below the
+        # cut-off 1.8 %).
         assert worst["force"] < 0.03 and worst["film"] < 0.05 and worst["bending"] < 0.05 and worst["angle"] < 0.05
+        assert worst["force_low_passed"] < 0.03
     else:
-        # Eight elements: the measured levels held, above the scatter of the opening impacts. Neither
-        # model repeats its peaks from one revolution to the next, so a change at rounding level
-        # alone moves these three-revolution means by points. In make fidelity's eleven revolutions
-        # (docs/fidelity, session 15), every window of three consecutive revolutions, the worst
-        # element's error by this measure: force up to 5.2 / 9.1 / 17.5 % at 700 / 900 / 1100 r/min
-        # (revolutions 2-4, what this test takes: 4.3 / 9.1 / 7.9 %; the means over eleven within
-        # 4.3 % but In.2 at 1100, -7.2 +- 2.1 %), bending up to 3.5 / 3.6 / 6.7 % (here 2.6 / 2.6 /
-        # 5.1 %), angle up to 2.4 / 3.1 / 3.4 % (here 1.7 / 2.4 / 3.4 %). The film over each model's
-        # own samples, measured here 3.8 / 7.7 / 6.3 %, weighs a handful of samples where one
-        # model's contact carries a vanishing load and the other's none (the issue's 5 % is
-        # asserted over the common samples below). make fidelity judges the means.
-        force_bound = {700: 0.08, 900: 0.12, 1100: 0.20}[rpm]
-        assert worst["force"] < force_bound and worst["film"] < 0.10 and worst["bending"] < 0.08 and \
-            worst["angle"] < 0.06
+        # Eight elements: the measured levels held (4.4 / 3.1 / 16.1 % force, 4.8 / 2.7 / 4.7 % below
+        # the cut-off, 3.5 / 3.6 / 4.9 % bending, 1.8 / 2.8 / 0.9 % angle at 700 / 900 / 1100 r/min).
+        # The force's 3 % is missed by In.2: at 700 r/min +4.4 % (below the cut-off +4.8 %, the
+        # same in each revolution); at 1100 r/min its reference peak is a spike of 0.05 ms where
+        # the valve seats (2480 N, 2080 N below the cut-off, in revolution 3), which the cut-off drops by design.
+        # With eight elements the reference's own peaks differ by up to 6 % between revolutions
+        # (900 r/min), the real-time model's by up to 11 % (Ex.4 at 1100 r/min: its opening
+        # impacts move by how its 50 us steps fall on them). The film over each model's own
+        # samples (3.2 / 6.6 / 3.8 %) weighs a handful of samples where one model's contact carries
+        # a vanishing load and the other's none (the issue's 5 % is asserted over the common
+        # samples below).
+        force_bound = {700: 0.07, 900: 0.08, 1100: 0.20}[rpm]
+        assert worst["force"] < force_bound and worst["force_low_passed"] < 0.07 and worst["film"] < 0.10 and \
+            worst["bending"] < 0.07 and worst["angle"] < 0.05
     # The issue's 5 % on the film RMS, over the samples where both report a film (measured
     # within 1.6 %, eight elements at 900 r/min; within 1.6-4.2 % over one revolution for every step and window tried, where
     # the RMS over each model's own samples went from 3.4 to 12.4 %).

@@ -1,23 +1,28 @@
 """The real-time model's valve acceleration against the reference model's, both low-passed at
-the cut-off (4th-order Butterworth, zero phase, scipy), over the last revolution of In.2 alone
-at 700 r/min (the fourth): the issue's measure (Pearson r >= 0.95, NRMSE <= 10 %) is NOT met
-over the whole cycle (r 0.89, NRMSE 0.47 with the seat's bounces, RealtimeModelOptions::
-seat_bounces; 0.82 and 0.59 with plastic seat impacts: README, "Two models"), and cannot be
-against one revolution of the reference: the reference agrees with its own previous revolution
-only to r 0.76, NRMSE 0.65 (the valve's bounces on its seat differ from one closing to the next;
-the same at rtol 1e-8). Asserted: the real-time model agrees with the reference at least as
-well as the reference with itself, and the measured levels are held. Away from the seat's
-events (the valve leaving and reaching its seat, and its bounces there, in the reference) the
-issue's measure holds (r 0.999, NRMSE 0.067 with the default matched-Verlet scheme at one 50 us
-step per sample; plain Verlet gave 0.098 at 25 us and 0.129 at 50 us, its dispersion of the
-spring's surge modes), and is asserted.
+the cut-off (4th-order Butterworth, zero phase, scipy), In.2 alone at 700 r/min over eight
+revolutions, the issue's measures over the synchronous cam cycle (revolutions 2-8 resampled by
+cam angle and averaged) and over the last revolution alone.
 
-The issue's spectral measure over the synchronous cycle (the last two revolutions resampled by
-cam angle and averaged, their cam harmonics up to the cut-off, all but one of them within 40 dB
-of the largest): within 2 dB at the valve-train mode (the reference's largest harmonic from 600
-to 850 Hz, 677 Hz: measured +0.2 dB, asserted), and at 160 of the 341 harmonics (85 with plastic
-seat impacts), held. Which revolutions are averaged moves that count by tens: the reference's
-own cycle-to-cycle scatter."""
+The reference is run at 200 kHz and low-passed there, then taken on the 20 kHz grid: its valve
+rings at 10-18 kHz after each seat impact, and 20 kHz point samples of that fold it into the
+band below 4 kHz (a 16 kHz ringing reads as 4 kHz), differently from one revolution to the next
+as the samples fall on the cycle (at 700 r/min they repeat every seven revolutions). Through 20
+kHz samples the reference agreed with its own previous revolution only to r 0.78, NRMSE 0.63,
+which earlier sessions took for the reference not repeating itself; low-passed before it is
+sampled it repeats to r 0.99999, NRMSE 0.004 (asserted). The real-time model's output is its
+own steps (50 us), its modes below 5 kHz and its seat impacts as each sample's mean.
+
+Measured: over the synchronous cycle r 0.986 (the issue's 0.95 met, asserted), NRMSE 0.171 (the
+issue's 10 % not met, held); the last revolution alone r 0.959, NRMSE 0.295 (the real-time
+model's seat events move by how its steps fall on them: its revolutions against the
+reference's cycle NRMSE 0.17-0.29); against the 20 kHz point samples r 0.89, NRMSE 0.46.
+Almost all of what is left is the valve's closing (the residual's energy: 98 % within 190-200
+deg of cam angle, the valve's landing at 193.3 deg and its bounces: the real-time model's first
+bounce 39 um high against the reference's 31, its last landing at 195.7 deg against 196.6).
+Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, asserted).
+Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.46 dB, asserted)
+and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252 of 256
+(asserted), 3-4 kHz at 41 of 82, median +1.2 dB (held)."""
 import numpy as np
 import pytest
 
@@ -25,62 +30,107 @@ from conftest import CONFIG, run_valvetrain
 
 signal = pytest.importorskip("scipy.signal")
 
+RPM = 700
+REVOLUTIONS = 8               # the first settles the start; 2-8 make the synchronous cycle
+DURATION_S = 0.7              # the eight and a little
+SAMPLE_HZ = 20000.0           # the real-time model's output grid (one step per sample)
+REFERENCE_HZ = 200000.0       # the reference's, above its valve's ringing (10-18 kHz)
+CUTOFF_HZ = 4000.0
 SEAT_EVENT_WINDOW_S = 0.5e-3  # either side of each time the reference's valve leaves or reaches its seat
 OFF_SEAT_M = 2e-6             # valve lift that counts as off its seat (above its static seat compression)
+PER_REVOLUTION = 4096         # the synchronous cycle's cam-angle grid
 
 
-def valve_signals(tmp_path, model):
+def simulate(tmp_path, model, sample_hz):
     csv = tmp_path / f"{model}.csv"
-    run_valvetrain("simulate", CONFIG, "--model", model, "--active", "In.2", "--cam-rpm", 700, "--duration", 0.35,
-                   "--out", csv, "--quiet", check=True)
+    run_valvetrain("simulate", CONFIG, "--model", model, "--active", "In.2", "--cam-rpm", RPM,
+                   "--duration", DURATION_S, "--sample-rate", sample_hz, "--out", csv,
+                   "--quiet", check=True)
     lines = [l for l in csv.read_text().splitlines() if not l.startswith("#")]
     head = lines[0].split(",")
     data = np.genfromtxt(lines[1:], delimiter=",")
-    column = lambda name: data[:, head.index(name)]  # noqa: E731
-    return (column("time_s"), column("In.2.valve_accel_mps2"), column("In.2.valve_disp_m"),
-            np.unwrap(column("cam_angle_rad")))
+    return {name: data[:, head.index(name)] for name in ("time_s", "In.2.valve_accel_mps2", "In.2.valve_disp_m")}
+
+
+def low_passed(x, sample_hz):
+    return signal.sosfiltfilt(signal.butter(4, CUTOFF_HZ, fs=sample_hz, output="sos"), x)
 
 
 def agreement(a, b):
     return np.corrcoef(a, b)[0, 1], np.sqrt(np.mean((b - a) ** 2) / np.mean(a ** 2))
 
 
-def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_path):
-    t, ref, lift, angle = valve_signals(tmp_path, "reference")
-    t_rt, rt, _, angle_rt = valve_signals(tmp_path, "realtime")
-    assert np.array_equal(t, t_rt)
-    sos = signal.butter(4, 4000.0, fs=20000.0, output="sos")
-    last = t > t[-1] - 60 / 700
-    a, b = signal.sosfiltfilt(sos, ref)[last], signal.sosfiltfilt(sos, rt)[last]
-    r, nrmse = agreement(a, b)
-    print(f"In.2 700 r/min valve acceleration below 4 kHz: r {r:.3f}, NRMSE {nrmse:.3f} (issue: 0.95, 0.10)")
-    # The reference against its own previous revolution, resampled on the same cam angles.
-    previous = np.interp(angle[last] - 2 * np.pi, angle, signal.sosfiltfilt(sos, ref))
-    r_self, nrmse_self = agreement(a, previous)
-    print(f"  the reference against its previous revolution: r {r_self:.3f}, NRMSE {nrmse_self:.3f}")
-    assert r >= r_self and nrmse <= nrmse_self  # measured 0.888 against 0.763, 0.469 against 0.647
-    assert r > 0.86 and nrmse < 0.50  # measured 0.888, 0.469: held
+def cycles(x, t, first, count):
+    """x on PER_REVOLUTION cam angles per revolution over revolutions first .. first+count-1
+    (the cam turns at a constant speed), one row per revolution. x band-limited to the cut-off
+    and sampled at 5 times it or more: brought to 200 kHz by polyphase interpolation first, so
+    the linear interpolation onto the angle grid adds nothing."""
+    fs = 1.0 / (t[1] - t[0])
+    up = int(round(REFERENCE_HZ / fs))
+    if up > 1:
+        x, t = signal.resample_poly(x, up, 1), t[0] + np.arange(len(x) * up) / REFERENCE_HZ
+    revolution_s = 60 / RPM
+    grid = (first + np.arange(count * PER_REVOLUTION) / PER_REVOLUTION) * revolution_s
+    return np.interp(grid, t, x).reshape(count, PER_REVOLUTION)
 
+
+def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path):
+    ref = simulate(tmp_path, "reference", REFERENCE_HZ)
+    rt = simulate(tmp_path, "realtime", SAMPLE_HZ)
+    a_fine = low_passed(ref["In.2.valve_accel_mps2"], REFERENCE_HZ)
+    a = a_fine[::10]
+    t = rt["time_s"]
+    assert np.allclose(ref["time_s"][::10], t, atol=1e-12, rtol=0), "the two models' sample grids differ"
+    b = low_passed(rt["In.2.valve_accel_mps2"], SAMPLE_HZ)
+
+    # The reference repeats itself once low-passed before it is sampled; through 20 kHz point
+    # samples it does not (its ringing folded into the band), printed beside.
+    point = low_passed(ref["In.2.valve_accel_mps2"][::10], SAMPLE_HZ)
+    own = cycles(a_fine, ref["time_s"], REVOLUTIONS - 2, 2)
+    own_point = cycles(point, t, REVOLUTIONS - 2, 2)
+    r_self, nrmse_self = agreement(own[1], own[0])
+    r_point, nrmse_point = agreement(own_point[1], own_point[0])
+    print(f"In.2 {RPM} r/min, the reference's last revolution against its previous: r {r_self:.5f}, NRMSE "
+          f"{nrmse_self:.4f} (through 20 kHz point samples: r {r_point:.3f}, NRMSE {nrmse_point:.3f})")
+    assert r_self > 0.9999 and nrmse_self < 0.02  # measured 0.99999, 0.004
+
+    # The issue's measure over the synchronous cycle, and over the last revolution alone.
+    cycle_a = cycles(a_fine, ref["time_s"], 1, REVOLUTIONS - 1).mean(axis=0)
+    per_revolution_b = cycles(b, t, 1, REVOLUTIONS - 1)
+    r, nrmse = agreement(cycle_a, per_revolution_b.mean(axis=0))
+    each = [agreement(cycle_a, x)[1] for x in per_revolution_b]
+    last = t > t[-1] - 60 / RPM
+    r_last, nrmse_last = agreement(a[last], b[last])
+    r_point_last, nrmse_point_last = agreement(point[last], b[last])
+    print(f"  valve acceleration below {CUTOFF_HZ:.0f} Hz over the synchronous cycle (revolutions 2-{REVOLUTIONS}): "
+          f"r {r:.3f}, NRMSE {nrmse:.3f} (issue: 0.95, 0.10); each real-time revolution against it: NRMSE "
+          f"{min(each):.3f}-{max(each):.3f}")
+    print(f"  the last revolution alone: r {r_last:.3f}, NRMSE {nrmse_last:.3f} (against the reference's 20 kHz "
+          f"point samples: r {r_point_last:.3f}, NRMSE {nrmse_point_last:.3f})")
+    assert r >= 0.95  # the issue's correlation over the synchronous cycle (measured 0.986)
+    # Held: the issue's 10 % is not met (measured 0.171; the last revolution alone r 0.959, NRMSE 0.295).
+    assert nrmse < 0.22 and r_last > 0.93 and nrmse_last < 0.35
+
+    # Away from the reference's seat events (its valve leaving and reaching the seat).
     tl = t[last]
-    off_seat = lift[last] > OFF_SEAT_M
+    off_seat = ref["In.2.valve_disp_m"][::10][last] > OFF_SEAT_M
     events = tl[1:][np.diff(off_seat.astype(int)) != 0]
     assert len(events) >= 2, "the reference's valve neither left nor reached its seat in the cycle"
     away = np.all(np.abs(tl[:, None] - events[None, :]) > SEAT_EVENT_WINDOW_S, axis=1)
-    r_away, nrmse_away = agreement(a[away], b[away])
-    near = ~away
-    share = np.sum(a[near] ** 2) / np.sum(a ** 2)
+    r_away, nrmse_away = agreement(a[last][away], b[last][away])
+    share = np.sum(a[last][~away] ** 2) / np.sum(a[last] ** 2)
     print(f"  away from the reference's {len(events)} seat events (+-{SEAT_EVENT_WINDOW_S * 1e3:.1f} ms, "
           f"{100 * away.mean():.0f} % of the cycle): r {r_away:.3f}, NRMSE {nrmse_away:.3f}; "
           f"the events hold {100 * share:.0f} % of the reference's energy")
-    assert r_away >= 0.95  # the issue's correlation, away from the seat (measured 0.999)
-    assert nrmse_away < 0.09  # measured 0.067 (0.075 before the shaft's support modes): the issue's 10 % met there (plain Verlet: 0.098, 0.129 at 50 us)
+    assert r_away >= 0.95 and nrmse_away <= 0.10  # the issue's measure, away from the seat (0.999, 0.06)
 
-    # The spectra over the synchronous cycle: cam harmonics of each model's low-passed signal.
-    la, lb = (harmonic_levels_db(signal.sosfiltfilt(sos, x), phi) for x, phi in ((ref, angle), (rt, angle_rt)))
-    harmonic_hz = np.arange(1, len(la) + 1) * 700 / 60
+    # The spectra over the synchronous cycle: its cam harmonics up to the cut-off.
+    la, lb = harmonic_levels_db(cycle_a), harmonic_levels_db(per_revolution_b.mean(axis=0))
+    harmonic_hz = np.arange(1, len(la) + 1) * RPM / 60
     counted = la > la.max() - 40
     within = counted & (np.abs(lb - la) <= 2)
-    print(f"  cam harmonics to 4 kHz within 40 dB of the largest: {counted.sum()}, within 2 dB: {within.sum()}")
+    print(f"  cam harmonics to {CUTOFF_HZ:.0f} Hz within 40 dB of the largest: {counted.sum()}, within 2 dB: "
+          f"{within.sum()}")
     for lo, hi in ((0, 500), (500, 1000), (1000, 3000), (3000, 4000)):
         band = counted & (harmonic_hz >= lo) & (harmonic_hz < hi)
         print(f"    {lo}-{hi} Hz: {band.sum()} harmonics, {np.sum(within & band)} within 2 dB, median "
@@ -89,16 +139,13 @@ def test_the_valve_acceleration_below_the_cut_off_holds_what_is_measured(tmp_pat
     peak = mode[np.argmax(la[mode])]
     print(f"  valve-train mode (the reference's largest harmonic from 600 to 850 Hz, {harmonic_hz[peak]:.0f} Hz): "
           f"{lb[peak] - la[peak]:+.2f} dB")
-    assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode (measured +0.2 dB)
-    assert within.sum() >= 140  # measured 160 of 341: held
+    assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode
+    below_3k = counted & (harmonic_hz < 3000)
+    assert np.sum(within & below_3k) >= 0.95 * below_3k.sum()  # the issue's 2 dB to 3 kHz, all but a few
+    assert within.sum() >= 0.8 * counted.sum()  # all bands (measured 293 of 338): held
 
 
-def harmonic_levels_db(x, angle, revolutions=2, per_revolution=2048):
-    """Cam harmonics 1 .. 342 (to 4 kHz at 700 r/min) of x over its last whole revolutions, x
-    resampled on a uniform grid of the cam angle and averaged over them (time-synchronous)."""
-    last = np.floor(angle[-1] / (2 * np.pi))
-    grid = 2 * np.pi * (last - revolutions) + np.arange(revolutions * per_revolution) * 2 * np.pi / per_revolution
-    cycle = np.interp(grid, angle, x).reshape(revolutions, per_revolution).mean(axis=0)
-    amplitude = 2 * np.abs(np.fft.rfft(cycle)) / per_revolution
-    harmonics = int(4000.0 / (700 / 60))
-    return 20 * np.log10(amplitude[1:harmonics + 1] + 1e-30)
+def harmonic_levels_db(cycle):
+    """Levels of the cam harmonics 1 .. to the cut-off of one synchronous cycle."""
+    amplitude = 2 * np.abs(np.fft.rfft(cycle)) / len(cycle)
+    return 20 * np.log10(amplitude[1:int(CUTOFF_HZ / (RPM / 60)) + 1] + 1e-30)
