@@ -206,3 +206,39 @@ TEST(ReducedElement, AProbeSetGivesEachOfItsProbes) {
     }
   }
 }
+
+TEST(ReducedElement, ATappetOffItsCamDeceleratesAtTheReturnPreloadOverTheTappetSidesMass) {
+  // The tappet-free base (the valve seated, the tappet side off its cam) retains the tappet
+  // side's rigid motion: flying, it decelerates at the rocker's return preload over the mass of
+  // tappet, pushrod and rocker (its inertia at the pushrod cup). Taken from the full element's
+  // mass matrix along that motion, not from tappet_side_mass_kg(). (The seated base retains
+  // 59 % of that mass: flying there, In.2's tappet decelerated at 64 m/s^2 in the real-time
+  // model against the reference's 39, measured.)
+  const auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  const ValveTrainParameters& p = e.valve_trains[2];
+  const ReducedElement free(p, 4000.0, /*seated_base=*/true, /*seat_by_impact=*/true, /*tappet_free=*/true);
+  ASSERT_TRUE(free.tappet_free());
+  Eigen::VectorXd rigid = Eigen::VectorXd::Zero(free.full().dof_count());
+  for (const int dof : {ValveTrainElement::kTappet, ValveTrainElement::kPushrodLower, ValveTrainElement::kPushrodUpper})
+    rigid[dof] = 1.0;
+  rigid[ValveTrainElement::kRockerAngle] = 1.0 / p.rocker.pushrod_arm_m;
+  const double mass = rigid.dot(free.full().mass().cwiseProduct(rigid));
+  EXPECT_NEAR(free.tappet_side_mass_kg(), mass, 1e-12 * mass);
+  // The elastic modes at rest under the preload (their static share), the rigid one moving
+  // up at 0.1 m/s, the cam far below the tappet: only the preload and the 10 N/m support act.
+  const Eigen::MatrixXd& phi = free.basis().shapes;
+  const Eigen::VectorXd& w = free.basis().omega_rad_s;
+  ASSERT_LT(w[0], 2 * M_PI * 5.0) << "the tappet side's rigid motion is the lowest mode";
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(free.full().dof_count());
+  f[ValveTrainElement::kRockerAngle] = -p.rocker.return_preload_N * p.rocker.pushrod_arm_m;
+  f[ValveTrainElement::kValveUpper] = -p.spring.preload_N;
+  const int m = free.modes();
+  Eigen::VectorXd eta = Eigen::VectorXd::Zero(m), eta_dot = Eigen::VectorXd::Zero(m), acc(m);
+  for (int i = 1; i < m; ++i) eta[i] = phi.col(i).dot(f) / (w[i] * w[i]);
+  eta_dot[0] = 0.1 / phi(ValveTrainElement::kTappet, 0);
+  const auto forces = free.evaluate(eta.data(), eta_dot.data(), -5e-3, 0.0, 0.0, acc.data());
+  EXPECT_EQ(forces.contact_N[0], 0.0) << "no force at the cam contact in this base";
+  const double tappet_accel = phi.row(ValveTrainElement::kTappet).dot(acc);
+  const double expected = -p.rocker.return_preload_N / mass;
+  EXPECT_NEAR(tappet_accel, expected, 0.005 * std::abs(expected));
+}

@@ -67,6 +67,8 @@ const char* kHelp =
     "                         kept as support modes (default 1.25; 1: none)\n"
     "  --seat-impacts KIND    realtime: bounce (default: the valve bounces off its seat with\n"
     "                         the reference valve's restitution) or plastic\n"
+    "  --tappet-flight-steps N  realtime: a tappet flying off its cam with the valve seated for\n"
+    "                         N steps or more flies on the tappet-free base (default 4; 0: never)\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
     "  --namespace NS         topic namespace in the bag (default /valvetrain)\n"
     "  --sensors FILE.yaml    virtual sensors (config/virtual_sensors.yaml) into the bag:\n"
@@ -102,7 +104,8 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--can-profile",
+                        "--fixed-step", "--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts",
+                        "--tappet-flight-steps", "--can-profile",
                         "--sensors"},
                        {"--quiet", "--help"});
   if (args.flag("--help")) {
@@ -144,7 +147,8 @@ int run_simulate(const std::vector<std::string>& argv) {
                                     "(fixed-step schemes)");
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
-      for (const char* option : {"--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts"})
+      for (const char* option :
+           {"--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--tappet-flight-steps"})
         if (args.has(option)) throw std::invalid_argument(std::string(option) + ": only with --model realtime");
       settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
     }
@@ -157,6 +161,11 @@ int run_simulate(const std::vector<std::string>& argv) {
   if (const auto window = args.number("--opening-window", -HUGE_VAL)) {
     if (*window < 0.0) throw UsageError("--opening-window " + *args.value("--opening-window") + ": expected 0 or more seconds");
     realtime.opening_window_s = *window;
+  }
+  if (const auto steps = args.number("--tappet-flight-steps", -HUGE_VAL)) {
+    if (*steps < 0.0)
+      throw UsageError("--tappet-flight-steps " + *args.value("--tappet-flight-steps") + ": expected 0 or more steps");
+    realtime.tappet_flight_steps = *steps;
   }
   if (const auto impacts = args.value("--seat-impacts")) {
     if (*impacts != "bounce" && *impacts != "plastic")

@@ -169,14 +169,17 @@ struct RealtimeModel::Element : ElementMotion {
   const CamProfile* profile = nullptr;
   double lobe_centre_rad = 0.0;
   CamTappetParameters contact;
-  // Two bases (reduced_element.h): [0] the valve off its seat, [1] on it; `model` is the one
-  // in use, switched when the seat closes or opens, the state projected across.
-  std::unique_ptr<ReducedElement> bases[2];
-  ReducedElement::Projection to_other[2];  // from base b to base 1 - b
+  // Three bases (reduced_element.h): [kOpen] the valve off its seat, [kSeated] on it, [kFree]
+  // on it with the tappet off its cam; `model` is the one in use, switched when the seat or
+  // the tappet's cam contact closes or opens, the state projected across.
+  enum Base { kOpen, kSeated, kFree, kBases };
+  std::unique_ptr<ReducedElement> bases[kBases];
+  ReducedElement::Projection projection[kBases][kBases];  // [from][to]
+  double tappet_free_deceleration_m_s2 = 0.0;  // the return preload on the tappet side's mass
   int slots = 0;  // state coordinates reserved: the larger base's modes (the other's rest at zero)
   // The outputs that are linear in the state, built once per base, in this order.
   enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
-  ReducedElement::ProbeSet probes[2];
+  ReducedElement::ProbeSet probes[kBases];
   double spring_preload_N = 0.0;
   // The valve's restitution on its seat (seat_restitution.h) and the deceleration its spring's
   // preload gives it off the seat (what ends a bounce).
@@ -185,7 +188,7 @@ struct RealtimeModel::Element : ElementMotion {
   double film_decay = 0.0, film_decay_step = -1.0;  // exp(-h / tau_track) for the step h
   // Each base's coordinates' flows over the step lengths of flows_ (same index): copied in at a
   // base switch (recomputing them, sines and exponentials, was 5 % of a run's instructions).
-  std::vector<FlowCoefficients> base_flows[2][2];  // [base][flows_ index], slots each
+  std::vector<FlowCoefficients> base_flows[kBases][2];  // [base][flows_ index], slots each
 };
 
 RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
@@ -306,8 +309,9 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     const double r = el.cos_a * el.cos_a * s.y.residual(j, j) + el.sin_a * el.sin_a * s.z.residual(j, j);
     const double k = p.contacts.cam_tappet_stiffness_N_m;
     p.contacts.cam_tappet_stiffness_N_m = k / (1.0 + k * r);
-    for (int b = 0; b < 2; ++b) {
-      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b == 1, /*seat_by_impact=*/true);
+    for (int b = 0; b < Element::kBases; ++b) {
+      el.bases[b] = std::make_unique<ReducedElement>(p, fc, b != Element::kOpen, /*seat_by_impact=*/true,
+                                                     /*tappet_free=*/b == Element::kFree);
       const ReducedElement& rm = *el.bases[b];
       el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
                                                 rm.displacement(ValveTrainElement::kValveLower),
@@ -315,9 +319,13 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
                                                 rm.connection_force(ValveTrainElement::kPushrodSpring),
                                                 rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1)});
     }
-    for (int b = 0; b < 2; ++b) el.to_other[b] = el.bases[b]->projection_to(*el.bases[1 - b]);
+    for (int from = 0; from < Element::kBases; ++from)
+      for (int to = 0; to < Element::kBases; ++to)
+        if (to != from) el.projection[from][to] = el.bases[from]->projection_to(*el.bases[to]);
     el.model = el.bases[0].get();
-    el.slots = std::max(el.bases[0]->modes(), el.bases[1]->modes());
+    el.slots = 0;
+    for (const auto& b : el.bases) el.slots = std::max(el.slots, b->modes());
+    el.tappet_free_deceleration_m_s2 = p.rocker.return_preload_N / el.bases[Element::kFree]->tappet_side_mass_kg();
     for (auto& per_base : el.base_flows)
       for (auto& per_step : per_base) per_step.resize(static_cast<std::size_t>(el.slots));
     el.spring_preload_N = p.spring.preload_N;
@@ -591,7 +599,7 @@ const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
     f.set(j, flow_of(own_stiffness_[j], own_damping_[j], h, support_[j] != 0));
   }
   for (auto& el : elements_) {
-    for (int b = 0; b < 2; ++b) {
+    for (int b = 0; b < Element::kBases; ++b) {
       const ReducedElement& m = *el.bases[b];
       const auto stiffness = m.modal_stiffness();
       const auto damping = m.modal_damping_diagonal();
@@ -615,8 +623,8 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
     el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     el.seat_impulse_m_s -= probe[Element::kValveVel];
     double eta[ReducedElement::kMaxModes], eta_dot[ReducedElement::kMaxModes];
-    ReducedElement::project(el.to_other[el.base], el.model->modes(), x, v, el.u, el.u_dot, el.u_ddot, el.forces, eta,
-                            eta_dot);
+    ReducedElement::project(el.projection[el.base][base], el.model->modes(), x, v, el.u, el.u_dot, el.u_ddot,
+                            el.forces, eta, eta_dot);
     const int m = el.bases[base]->modes();
     for (int i = 0; i < el.slots; ++i) {
       x[i] = i < m ? eta[i] : 0.0;
@@ -649,14 +657,29 @@ int RealtimeModel::seat_base(const Element& el) {
   return el.base == 0 ? (el.forces.compression_m[2] > 0.0 ? 1 : 0) : (el.forces.contact_N[2] > 0.0 ? 1 : 0);
 }
 
-void RealtimeModel::seat_contacts(double h) {
+int RealtimeModel::contact_base(const Element& el, double h) const {
+  if (el.base == Element::kOpen) return seat_base(el);
+  if (!(el.forces.contact_N[2] > 0.0)) return Element::kOpen;  // the valve left its seat
+  if (el.base == Element::kFree)  // back on the seated base once the tappet is on its cam
+    return el.forces.compression_m[0] > 0.0 ? Element::kSeated : Element::kFree;
+  // Seated: the tappet flies on the tappet-free base if it is leaving its cam fast enough for
+  // a flight of tappet_flight_steps against its return preload (2 v / a); shorter flights
+  // stay with the seated base's contact balance (RealtimeModelOptions::tappet_flight_steps).
+  if (!(options_.tappet_flight_steps > 0.0) || el.forces.contact_N[0] > 0.0) return Element::kSeated;
+  const double leaving = -el.forces.compression_rate_m_s[0];
+  const double a = el.tappet_free_deceleration_m_s2;
+  return leaving > 0.0 && (a <= 0.0 || 2.0 * leaving / a >= options_.tappet_flight_steps * h) ? Element::kFree
+                                                                                          : Element::kSeated;
+}
+
+void RealtimeModel::contact_switches(double h) {
   // Each velocity change at the seat is reported as the impulse it is (output()). The valve's
   // modes carry the stem only up to the cut-off: its bounce is given by the restitution, not
   // integrated.
   for (auto& el : elements_) {
-    const int base = seat_base(el);
+    const int base = contact_base(el, h);
     if (base == el.base) continue;
-    if (options_.seat_bounces && el.base == 0) {  // the valve reached its seat
+    if (options_.seat_bounces && el.base == Element::kOpen) {  // the valve reached its seat
       const auto off = static_cast<std::size_t>(el.offset);
       double probe[Element::kProbes];
       el.model->measure(el.probes[0], x_.data() + off, v_.data() + off, el.u, el.u_dot, el.u_ddot, el.forces, probe);
@@ -720,7 +743,7 @@ VT_CLONES bool RealtimeModel::step(double h) {
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_pred_.data());
   const double check = kernels::closing_kick(n_, f.half_kick.data(), a_.data(), v_.data());
   update_films(h);
-  seat_contacts(h);
+  contact_switches(h);
   ++steps_;
   if (!std::isfinite(check)) {
     // Where it started, as far as it can be told: an element's contact (its force, film,
@@ -832,7 +855,7 @@ bool RealtimeModel::valve_opened_since_step_start() const {
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     const ElementMotion& before = step_start_->elements[i];
     const Element& now = elements_[i];
-    if (before.base == 1 && now.base == 0) return true;  // the valve left its seat
+    if (before.base != Element::kOpen && now.base == Element::kOpen) return true;  // the valve left its seat
     if (!(before.forces.contact_N[1] > 0.0) && now.forces.contact_N[1] > 0.0) return true;  // the rocker met the valve
   }
   return false;

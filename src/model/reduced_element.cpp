@@ -15,8 +15,11 @@ constexpr int kConn[ReducedElement::kContacts] = {ValveTrainElement::kCamTappet,
                                                   ValveTrainElement::kValveSeat};
 }
 
-ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base, bool seat_by_impact)
+ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base, bool seat_by_impact,
+                               bool tappet_free)
     : full_(p), seat_law_(seated_base || !seat_by_impact) {
+  if (tappet_free && !seated_base)
+    throw std::invalid_argument("ReducedElement: a tappet-free base is a seated one (the valve on its seat)");
   const int n = full_.dof_count();
   const Eigen::MatrixXd m = full_.mass().asDiagonal();
   auto closed = full_.valve_open_set();  // cam, tappet-pushrod, pushrod-rocker, lash closed
@@ -27,7 +30,13 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   closed[ValveTrainElement::kRockerValve] = !seated_base;
   in_base_[1] = !seated_base;
   in_base_[2] = seated_base;
-  const Eigen::MatrixXd k = full_.stiffness(closed), c = full_.damping(closed);
+  closed[ValveTrainElement::kCamTappet] = !tappet_free;
+  in_base_[0] = !tappet_free;
+  has_law_[0] = !tappet_free;
+  has_law_[2] = seat_law_;
+  Eigen::MatrixXd k = full_.stiffness(closed);
+  const Eigen::MatrixXd c = full_.damping(closed);
+  if (tappet_free) k(ValveTrainElement::kTappet, ValveTrainElement::kTappet) += kFreeTappetSupport_N_m;
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n, kContacts);
   const double f0 = p.spring.preload_N, ratio = p.rocker.ratio;
   const double refs[kContacts] = {f0 * ratio, f0, f0};
@@ -38,8 +47,10 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
     gap_[j] = conn.gap;
     input_coeff_[j] = conn.a_input;
   }
-  k_ct_ = full_.connections()[ValveTrainElement::kCamTappet].stiffness;
-  c_ct_ = full_.connections()[ValveTrainElement::kCamTappet].damping;
+  // The closed cam spring's force k u + c u' (none in the tappet-free base: the input reaches
+  // it only through the cam contact's compression).
+  k_ct_ = tappet_free ? 0.0 : full_.connections()[ValveTrainElement::kCamTappet].stiffness;
+  c_ct_ = tappet_free ? 0.0 : full_.connections()[ValveTrainElement::kCamTappet].damping;
   basis_ = modal_reduction(m, k, cutoff_hz, b);
   if (modes() > kMaxModes) {
     char msg[200];
@@ -61,13 +72,13 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   e_t[ValveTrainElement::kTappet] = 1.0;  // the closed cam spring pulls the tappet toward u
   modal_const_ = phi.transpose() * f_const;
   modal_input_ = phi.transpose() * e_t;
-  // Residual (dropped-mode) static response to the constant, input and contact loads.
-  const Eigen::LDLT<Eigen::MatrixXd> k_ldlt(k);
-  const Eigen::MatrixXd phi_l = phi * basis_.omega_rad_s.cwiseAbs2().cwiseInverse().asDiagonal();
-  g_res_b_ = k_ldlt.solve(b) - phi_l * (phi.transpose() * b);
-  g_res_const_ = k_ldlt.solve(f_const) - phi_l * (phi.transpose() * f_const);
-  g_res_input_ = k_ldlt.solve(e_t) - phi_l * (phi.transpose() * e_t);
-  const Eigen::MatrixXd g_res = k_ldlt.solve(Eigen::MatrixXd::Identity(n, n)) - phi_l * phi.transpose();
+  // Residual (dropped-mode) static response to the constant, input and contact loads:
+  // G_res = K^-1 - Phi Lambda^-1 Phi^T, as the sum over the dropped modes (modal_reduction).
+  const Eigen::MatrixXd& dropped = basis_.dropped_shapes;
+  const Eigen::MatrixXd g_res = dropped * basis_.dropped_omega2.cwiseInverse().asDiagonal() * dropped.transpose();
+  g_res_b_ = g_res * b;
+  g_res_const_ = g_res * f_const;
+  g_res_input_ = g_res * e_t;
   const Eigen::VectorXd psi = g_res_input_ * k_ct_;  // dropped modes' static share per unit u
   // Their inertia on it, to first order in w^2: -G_res M psi u'' (sum over the dropped modes d
   // of phi_d phi_d^T / w_d^4). The shaft's vibration at the cam lies near the cut-off, where a
@@ -148,7 +159,7 @@ void ReducedElement::balance_lane(ContactBalanceLanes& p, int lane) const {
     p.gap[i][lane] = gap_[i];
     p.in_base[i][lane] = in_base_[i] ? 1.0 : 0.0;
     p.held[i][lane] = held_[i] ? 1.0 : 0.0;
-    p.has_law[i][lane] = i < 2 || seat_law_ ? 1.0 : 0.0;
+    p.has_law[i][lane] = has_law_[i] ? 1.0 : 0.0;
     // The residual part quasi-static: the dropped modes' static share of the constant loads and
     // the input, their inertia to first order (the shaft's share matched), their damping.
     p.d_const[i][lane] = res_const_[i] - gap_[i];
@@ -220,6 +231,11 @@ double ReducedElement::valve_accel_from_coupling(const double* eta, const double
 void ReducedElement::add_valve_impulse(double* eta_dot, double delta_v_m_s) const {
   const double j = delta_v_m_s / valve_row_.squaredNorm();
   for (int i = 0; i < modes(); ++i) eta_dot[i] += valve_row_[i] * j;
+}
+
+double ReducedElement::tappet_side_mass_kg() const {
+  const ValveTrainParameters& p = full_.parameters();
+  return p.tappet.mass_kg + p.pushrod.mass_kg + p.rocker.inertia_kg_m2 / (p.rocker.pushrod_arm_m * p.rocker.pushrod_arm_m);
 }
 
 ReducedElement::Projection ReducedElement::projection_to(const ReducedElement& to) const {

@@ -110,6 +110,18 @@ struct RealtimeModelOptions {
   /// the pair near 4.4 kHz kept, 1.05 %. 1: none. The step is held to w h <= 1.6 for them
   /// (Verlet needs w h < 2): with a larger factor that can shorten the step.
   double shaft_support_factor = 1.25;
+  /// A tappet leaving its cam with the valve seated (on the base circle, thrown off by the
+  /// shaft's bending under the neighbours' events, with eight elements) flies on the
+  /// tappet-free base (reduced_element.h), which retains the tappet side's whole mass, if the
+  /// flight its speed gives against the return preload (2 v / a) lasts at least this many
+  /// steps, and lands back on the seated base; shorter flights stay with the seated base's
+  /// contact balance. The seated base retains 59 % of that mass: In.2 at 700 r/min with eight
+  /// elements, flying there, decelerated at 64 m/s^2 against the reference's 39; with one
+  /// step the tappet chattered between the bases at the start of a flight, each landing's
+  /// projection losing the dropped modes' share of its motion (launched at 62 mm/s against the
+  /// reference's 87, 33 um high against 50); with four, 82 mm/s, 51 um, 43 m/s^2 (measured;
+  /// make fidelity: README, "Two models"). 0: every flight on the seated base.
+  double tappet_flight_steps = 4.0;
 };
 
 class RealtimeModel {
@@ -196,10 +208,13 @@ class RealtimeModel {
   void set_base(Element& el, int base, bool project);
   /// The base the seat's state of the last evaluation calls for (the quasi-static start).
   static int seat_base(const Element& el);
+  /// The base the element's contacts call for after a step of h: the seat's (seat_base()),
+  /// and the tappet-free one while the tappet flies with the valve seated.
+  int contact_base(const Element& el, double h) const;
   /// After a step of h: a valve that reached its seat bounces off it (seat_bounces) or, where
   /// the bounce would be shorter than a step, goes to the seated base; one the seat no longer
   /// holds goes back to the open base (the state projected across).
-  void seat_contacts(double h);
+  void contact_switches(double h);
   /// The quasi-static state at t into x (the shaft/element alternation); returns the last
   /// iteration's largest shaft change (converged: below 1e-9).
   double static_state(double t, std::vector<double>& x);

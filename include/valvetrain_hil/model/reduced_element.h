@@ -87,10 +87,26 @@ class ReducedElement {
   /// @param seat_by_impact in the open base, no seat spring: the caller handles the valve's
   ///        arrival on its seat as an impact (RealtimeModel::seat_contacts); else the seat acts
   ///        through the residual like the other contacts (the element alone, as in its tests)
+  /// @param tappet_free with seated_base: the tappet side (tappet, pushrod, rocker) off its cam,
+  ///        held by the rocker's return preload alone. The seated base holds it on its stiff
+  ///        cam contact, whose mode (7.9 kHz on the default engine) is dropped with 40 % of the
+  ///        tappet side's mass: flying off the base circle on the seated base, the tappet side
+  ///        decelerated at 64 m/s^2 where the reference's does at 39 (measured). Here its
+  ///        motion off the cam is a retained mode; the cam contact carries no force in this
+  ///        base (the caller switches back to the seated base when the tappet reaches its cam,
+  ///        RealtimeModel::contact_switches), and a soft spring (kFreeTappetSupport_N_m)
+  ///        holds the tappet side's rigid motion in K.
   /// @throws std::invalid_argument if more than kMaxModes modes lie below the cut-off
   ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base = false,
-                 bool seat_by_impact = false);
+                 bool seat_by_impact = false, bool tappet_free = false);
   bool seated_base() const { return in_base_[2]; }
+  bool tappet_free() const { return !in_base_[0]; }
+  /// The tappet-free base's spring from the tappet to ground [N/m]: its force over a
+  /// millimetre of travel, 0.01 N, is 0.1 % of the default engine's 10 N return preload.
+  static constexpr double kFreeTappetSupport_N_m = 10.0;
+  /// The tappet side's mass as its rocker's return preload moves it [kg]: tappet, pushrod,
+  /// the rocker's inertia at the pushrod cup.
+  double tappet_side_mass_kg() const;
 
   /// A base contact whose flexibility the retained modes do not share (1 - k R_jj below
   /// kHeldRetainedShare: at cut-offs below 2 kHz, the cam contact of the seated base, where
@@ -246,6 +262,7 @@ class ReducedElement {
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
   bool seat_law_ = true;  // false: the open base's seat acts by impacts only
+  bool has_law_[kContacts] = {true, true, true};  // false: the contact acts by base switches only
   bool held_[kContacts] = {false, false, false};  // held_closed()
   ContactBalanceLanes balance_;  // lane 0 this element's, for evaluate() alone
   ModalVector valve_row_;
