@@ -105,28 +105,28 @@ def test_realtime_against_reference(tmp_path, active, rpm):
           f"; the reference's own peak cam force over its revolutions: {100 * spread:.1f} % apart at most")
     print("  over the cycle, worst over the elements: " +
           ", ".join(f"{q} RMS {100 * w[0]:.1f} % r {w[1]:.3f}" for q, w in waveform.items()))
-    # Measured: RMS within 1.3 % (eight at 1100 r/min, force; In.2 at 1100 r/min, bending), r >= 0.970
+    # Measured: RMS within 1.3 % (eight at 1100 r/min, force; In.2 at 1100 r/min, bending), r >= 0.97
     # (eight elements at 1100 r/min the lowest).
     for q, (rms_difference, r) in waveform.items():
         assert rms_difference < 0.02 and r > 0.93, q
     if active != "all":
         # One element: the issue's peak targets, met (measured worst of the three speeds: force
-        # 1.5 %, film 4.6 %, bending 3.4 %, angle 2.4 %, at 900 / 1100 r/min; the force below the
+        # 1.5 %, film 3.3 %, bending 3.4 %, angle 2.4 %, at 900 / 1100 r/min; the force below the
         # cut-off 1.8 %).
         assert worst["force"] < 0.03 and worst["film"] < 0.05 and worst["bending"] < 0.05 and worst["angle"] < 0.05
         assert worst["force_low_passed"] < 0.03
     else:
-        # Eight elements: the measured levels held (4.4 / 3.1 / 16.1 % force, 4.8 / 2.7 / 4.7 % below
-        # the cut-off, 3.5 / 3.6 / 4.9 % bending, 1.8 / 2.8 / 0.9 % angle at 700 / 900 / 1100 r/min).
-        # The force's 3 % is missed by In.2: at 700 r/min +4.4 % (below the cut-off +4.8 %, the
-        # same in each revolution); at 1100 r/min its reference peak is a spike of 0.05 ms where
-        # the valve seats (2480 N, 2080 N below the cut-off, in revolution 3), which the cut-off drops by design.
-        # With eight elements the reference's own peaks differ by up to 6 % between revolutions
-        # (900 r/min), the real-time model's by up to 11 % (Ex.4 at 1100 r/min: its opening
-        # impacts move by how its 50 us steps fall on them). The film over each model's own
-        # samples (3.2 / 6.6 / 3.8 %) weighs a handful of samples where one model's contact carries
-        # a vanishing load and the other's none (the issue's 5 % is asserted over the common
-        # samples below).
+        # Eight elements: the measured levels held (2.4 / 4.8 / 12.9 % force, 2.6 / 2.2 / 3.3 % below
+        # the cut-off, 2.3 / 4.2 / 3.4 % bending, 3.2 / 3.3 / 0.8 % angle at 700 / 900 / 1100 r/min;
+        # before the tappet-free base 4.4 / 3.1 / 16.1 %, 4.8 / 2.7 / 4.7 %, 3.5 / 3.6 / 4.9 %,
+        # 1.8 / 2.8 / 0.9 %). At 1100 r/min In.2's reference peak is a spike of 0.05 ms where the
+        # valve seats (2480 N, 2080 N below the cut-off, in revolution 3), which the cut-off drops
+        # by design. With eight elements the reference's own peaks differ by up to 6 % between
+        # revolutions (900 r/min), the real-time model's by up to 11 % (its opening impacts move
+        # by how its 50 us steps fall on them), so three revolutions' means move by points: make
+        # fidelity judges eleven. The film over each model's own samples (3.1 / 6.6 / 4.6 %)
+        # weighs a handful of samples where one model's contact carries a vanishing load and the
+        # other's none (the issue's 5 % is asserted over the common samples below).
         force_bound = {700: 0.07, 900: 0.08, 1100: 0.20}[rpm]
         assert worst["force"] < force_bound and worst["force_low_passed"] < 0.07 and worst["film"] < 0.10 and \
             worst["bending"] < 0.07 and worst["angle"] < 0.05

@@ -1,9 +1,9 @@
 // A valve-train element reduced below a cut-off frequency for the real-time model: modal
 // coordinates of the linear chain in one contact state (the base: the cam contact closed, and
 // the lash taken up with the valve off its seat or, for the seated base, the valve on its seat
-// with the lash open) plus the residual
-// flexibility of the dropped modes along the three contacts that can open (cam-tappet,
-// rocker-valve lash, valve seat). The stiff local modes of the contacts are gone;
+// with the lash open; the tappet-free base, the seated one with the cam contact open too) plus
+// the residual flexibility of the dropped modes along the three contacts that can open
+// (cam-tappet, rocker-valve lash, valve seat). The stiff local modes of the contacts are gone;
 // each contact's force follows from a 3x3 algebraic balance (its law in series with the
 // residual flexibility), so the contacts stay unilateral. Work per evaluation is bounded (at
 // most kNewtonIterations of the balance) and nothing is allocated after construction: the
