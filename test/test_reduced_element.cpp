@@ -237,7 +237,14 @@ TEST(ReducedElement, ATappetOffItsCamDeceleratesAtTheReturnPreloadOverTheTappetS
   for (int i = 1; i < m; ++i) eta[i] = phi.col(i).dot(f) / (w[i] * w[i]);
   eta_dot[0] = 0.1 / phi(ValveTrainElement::kTappet, 0);
   const auto forces = free.evaluate(eta.data(), eta_dot.data(), -5e-3, 0.0, 0.0, acc.data());
-  EXPECT_EQ(forces.contact_N[0], 0.0) << "no force at the cam contact in this base";
+  EXPECT_EQ(forces.contact_N[0], 0.0);
+  // The cam through the tappet instead: still no force in this base (the real-time model
+  // switches back to the seated one), and the compression reported for that switch.
+  Eigen::VectorXd acc_through(m);
+  const auto through = free.evaluate(eta.data(), eta_dot.data(), 5e-3, 0.0, 0.0, acc_through.data());
+  EXPECT_EQ(through.contact_N[0], 0.0);
+  EXPECT_NEAR(through.compression_m[0] - forces.compression_m[0], 1e-2, 1e-9) << "the cam's 10 mm rise";
+  EXPECT_TRUE(acc_through.isApprox(acc, 1e-12)) << "the cam reaches the modes only through the contact";
   const double tappet_accel = phi.row(ValveTrainElement::kTappet).dot(acc);
   const double expected = -p.rocker.return_preload_N / mass;
   EXPECT_NEAR(tappet_accel, expected, 0.005 * std::abs(expected));

@@ -66,11 +66,12 @@ struct ShaftPart {
     at_cams.resize(nc, modes);
     for (int j = 0; j < nc; ++j) at_cams.row(j) = b.shapes.row(cam_dofs[static_cast<std::size_t>(j)]);
     residual = b.residual_flexibility;
-    // Dropped-mode flexibility from every node to the cams: K^-1 - Phi W^-2 Phi^T.
-    Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(k.rows(), nc);
-    for (int j = 0; j < nc; ++j) unit(cam_dofs[static_cast<std::size_t>(j)], j) = 1.0;
-    const Eigen::MatrixXd g = k.ldlt().solve(unit) -
-                              b.shapes * omega2.cwiseInverse().asDiagonal() * (b.shapes.transpose() * unit);
+    // Dropped-mode flexibility from every node to the cams: K^-1 - Phi W^-2 Phi^T, summed over
+    // the dropped modes as the cams' own (modal_reduction).
+    Eigen::MatrixXd dropped_at_cams(nc, b.dropped_shapes.cols());
+    for (int j = 0; j < nc; ++j) dropped_at_cams.row(j) = b.dropped_shapes.row(cam_dofs[static_cast<std::size_t>(j)]);
+    const Eigen::MatrixXd g =
+        b.dropped_shapes * b.dropped_omega2.cwiseInverse().asDiagonal() * dropped_at_cams.transpose();
     at_nodes = Eigen::MatrixXd::Zero(nn, modes);
     residual_at_nodes = Eigen::MatrixXd::Zero(nn, nc);
     for (int i = 0; i < nn; ++i) {
@@ -176,7 +177,7 @@ struct RealtimeModel::Element : ElementMotion {
   std::unique_ptr<ReducedElement> bases[kBases];
   ReducedElement::Projection projection[kBases][kBases];  // [from][to]
   double tappet_free_deceleration_m_s2 = 0.0;  // the return preload on the tappet side's mass
-  int slots = 0;  // state coordinates reserved: the larger base's modes (the other's rest at zero)
+  int slots = 0;  // state coordinates reserved: the largest base's modes (the others' rest at zero)
   // The outputs that are linear in the state, built once per base, in this order.
   enum Probe { kTappetDisp, kValveDisp, kValveVel, kPushrodForce, kSpringForce, kProbes };
   ReducedElement::ProbeSet probes[kBases];

@@ -35,6 +35,9 @@ def flight_deceleration(tmp_path, *extra):
     assert len(flying) > 20, "In.2's tappet did not fly off the base circle before its opening"
     middle = flying[len(flying) // 5: 4 * len(flying) // 5]
     curve = np.polyfit(t[middle] - t[middle[0]], tappet[middle], 2)
+    # Landed before the opening: back on the cam, within its contact's compression.
+    after = third & (angle > 85) & (angle < 88)
+    assert np.all(np.abs(gap[after]) < 10e-6), f"In.2's tappet not back on its cam at 85-88 deg: {gap[after].min()} m"
     return 2 * curve[0], gap[flying].max()
 
 

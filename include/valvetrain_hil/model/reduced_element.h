@@ -85,7 +85,7 @@ class ReducedElement {
   ///        open base would carry the valve's stiff bounce on its seat (~6 kHz through the
   ///        residual, at any cut-off) in its retained coordinates
   /// @param seat_by_impact in the open base, no seat spring: the caller handles the valve's
-  ///        arrival on its seat as an impact (RealtimeModel::seat_contacts); else the seat acts
+  ///        arrival on its seat as an impact (RealtimeModel::contact_switches); else the seat acts
   ///        through the residual like the other contacts (the element alone, as in its tests)
   /// @param tappet_free with seated_base: the tappet side (tappet, pushrod, rocker) off its cam,
   ///        held by the rocker's return preload alone. The seated base holds it on its stiff
@@ -127,7 +127,7 @@ class ReducedElement {
   /// (the lower modes' share overstated).
   static constexpr double kInertiaMatchFraction = 0.5;
 
-  // With seat_by_impact the open base has no seat spring (RealtimeModel::seat_contacts): through
+  // With seat_by_impact the open base has no seat spring (RealtimeModel::contact_switches): through
   // the residual it would be a stiff mode (~6 kHz at any cut-off) in the retained coordinates,
   // which sets the step and rings on after seating.
 
