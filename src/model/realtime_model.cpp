@@ -655,7 +655,8 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
 
 int RealtimeModel::seat_base(const Element& el) {
   // Open base: seated once the valve is through its seat; seated base: while the seat carries load.
-  return el.base == 0 ? (el.forces.compression_m[2] > 0.0 ? 1 : 0) : (el.forces.contact_N[2] > 0.0 ? 1 : 0);
+  if (el.base == Element::kOpen) return el.forces.compression_m[2] > 0.0 ? Element::kSeated : Element::kOpen;
+  return el.forces.contact_N[2] > 0.0 ? Element::kSeated : Element::kOpen;
 }
 
 int RealtimeModel::contact_base(const Element& el, double h) const {
