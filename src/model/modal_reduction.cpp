@@ -7,6 +7,10 @@
 
 namespace valvetrain_hil::model {
 
+Eigen::MatrixXd ModalBasis::dropped_flexibility() const {
+  return dropped_shapes * dropped_omega2.cwiseInverse().asDiagonal() * dropped_shapes.transpose();
+}
+
 Eigen::VectorXd ModalBasis::static_response(const Eigen::VectorXd& f) const {
   const Eigen::MatrixXd phi_b = attachments.transpose() * shapes;  // r x m
   const Eigen::VectorXd eta = (phi_b.transpose() * f).cwiseQuotient(omega_rad_s.cwiseAbs2());
@@ -32,9 +36,7 @@ ModalBasis modal_reduction(const Eigen::MatrixXd& m, const Eigen::MatrixXd& k, d
   b.dropped_shapes = es.eigenvectors().rightCols(es.eigenvalues().size() - kept);
   b.dropped_omega2 = es.eigenvalues().tail(es.eigenvalues().size() - kept);
   b.attachments = b_att;
-  // B^T G_res B = B^T K^-1 B - (B^T Phi) Lambda^-1 (Phi^T B), summed over the dropped modes
-  // (the difference loses the digits a soft retained mode holds: a support of 10 N/m, 1 Hz,
-  // left 3.5 % of a 3e-9 m/N residual, measured).
+  // B^T G_res B (dropped_flexibility()), summed in the attachments' space: r x r, not n x n.
   const Eigen::MatrixXd dropped_b = b_att.transpose() * b.dropped_shapes;
   b.residual_flexibility = dropped_b * b.dropped_omega2.cwiseInverse().asDiagonal() * dropped_b.transpose();
   return b;

@@ -66,12 +66,10 @@ struct ShaftPart {
     at_cams.resize(nc, modes);
     for (int j = 0; j < nc; ++j) at_cams.row(j) = b.shapes.row(cam_dofs[static_cast<std::size_t>(j)]);
     residual = b.residual_flexibility;
-    // Dropped-mode flexibility from every node to the cams: K^-1 - Phi W^-2 Phi^T, summed over
-    // the dropped modes as the cams' own (modal_reduction).
-    Eigen::MatrixXd dropped_at_cams(nc, b.dropped_shapes.cols());
-    for (int j = 0; j < nc; ++j) dropped_at_cams.row(j) = b.dropped_shapes.row(cam_dofs[static_cast<std::size_t>(j)]);
-    const Eigen::MatrixXd g =
-        b.dropped_shapes * b.dropped_omega2.cwiseInverse().asDiagonal() * dropped_at_cams.transpose();
+    // Dropped-mode flexibility from every node to the cams (the columns of G_res at the cams).
+    const Eigen::MatrixXd g_res = b.dropped_flexibility();
+    Eigen::MatrixXd g(g_res.rows(), nc);
+    for (int j = 0; j < nc; ++j) g.col(j) = g_res.col(cam_dofs[static_cast<std::size_t>(j)]);
     at_nodes = Eigen::MatrixXd::Zero(nn, modes);
     residual_at_nodes = Eigen::MatrixXd::Zero(nn, nc);
     for (int i = 0; i < nn; ++i) {

@@ -72,10 +72,8 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   e_t[ValveTrainElement::kTappet] = 1.0;  // the closed cam spring pulls the tappet toward u
   modal_const_ = phi.transpose() * f_const;
   modal_input_ = phi.transpose() * e_t;
-  // Residual (dropped-mode) static response to the constant, input and contact loads:
-  // G_res = K^-1 - Phi Lambda^-1 Phi^T, as the sum over the dropped modes (modal_reduction).
-  const Eigen::MatrixXd& dropped = basis_.dropped_shapes;
-  const Eigen::MatrixXd g_res = dropped * basis_.dropped_omega2.cwiseInverse().asDiagonal() * dropped.transpose();
+  // Residual (dropped-mode) static response to the constant, input and contact loads.
+  const Eigen::MatrixXd g_res = basis_.dropped_flexibility();
   g_res_b_ = g_res * b;
   g_res_const_ = g_res * f_const;
   g_res_input_ = g_res * e_t;

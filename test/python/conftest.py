@@ -12,6 +12,14 @@ CONFIG = SOURCE_DIR / "config" / "engine_4cyl_diesel.yaml"
 STAMP_ORIGIN = 1700000000.0
 
 
+def low_passed(x, sample_hz, cutoff_hz):
+    """x through a 4th-order Butterworth low-pass at cutoff_hz, zero phase (NaN read as 0):
+    the real-time fidelity tests' "low-passed at the cut-off"."""
+    import numpy as np
+    from scipy import signal
+    return signal.sosfiltfilt(signal.butter(4, cutoff_hz, fs=sample_hz, output="sos"), np.nan_to_num(x))
+
+
 def run_valvetrain(*args, check=False):
     p = subprocess.run([VALVETRAIN, *map(str, args)], capture_output=True, text=True, timeout=300)
     if check and p.returncode != 0:

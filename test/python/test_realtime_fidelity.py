@@ -19,9 +19,8 @@ The same three signals over the cycles, on the real-time model's grid, are asser
 RMS within 2 % and their correlation above 0.93."""
 import numpy as np
 import pytest
-from scipy import signal
 
-from conftest import CONFIG, run_valvetrain
+from conftest import CONFIG, low_passed, run_valvetrain
 
 WAVEFORMS = ("normal_force_N", "deflection_normal_m", "angular_deviation_rad")
 CASES = [(("In.2",), 700), (("In.2",), 900), (("In.2",), 1100), ("all", 700), ("all", 900), ("all", 1100)]
@@ -46,10 +45,6 @@ def run(tmp_path, model, active, rpm):
     head = lines[0].split(",")
     data = np.genfromtxt(lines[1:], delimiter=",")
     return {h: data[:, i] for i, h in enumerate(head)}
-
-
-def low_passed(x, sample_hz):
-    return signal.sosfiltfilt(signal.butter(4, CUTOFF_HZ, fs=sample_hz, output="sos"), np.nan_to_num(x))
 
 
 @pytest.mark.parametrize("active,rpm", CASES)
@@ -95,7 +90,8 @@ def test_realtime_against_reference(tmp_path, active, rpm):
         pa = peaks(fine, "normal_force_N", revolution_fine)
         spread = max(spread, max(pa) / min(pa) - 1)
         # The force's peaks below the cut-off, where the real-time model keeps what there is.
-        lp = {"fine": low_passed(fine[f"{e}.normal_force_N"], REFERENCE_HZ), "rt": low_passed(rt[f"{e}.normal_force_N"], SAMPLE_HZ)}
+        lp = {"fine": low_passed(fine[f"{e}.normal_force_N"], REFERENCE_HZ, CUTOFF_HZ),
+              "rt": low_passed(rt[f"{e}.normal_force_N"], SAMPLE_HZ, CUTOFF_HZ)}
         pa = [np.max(lp["fine"][m]) for m in revolution_fine]
         pb = [np.max(lp["rt"][m]) for m in revolution]
         worst["force_low_passed"] = max(worst["force_low_passed"], abs(np.mean(pb) / np.mean(pa) - 1))

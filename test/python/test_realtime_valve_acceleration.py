@@ -26,7 +26,7 @@ and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252
 import numpy as np
 import pytest
 
-from conftest import CONFIG, run_valvetrain
+from conftest import CONFIG, low_passed as low_passed_at, run_valvetrain
 
 signal = pytest.importorskip("scipy.signal")
 
@@ -53,7 +53,7 @@ def simulate(tmp_path, model, sample_hz):
 
 
 def low_passed(x, sample_hz):
-    return signal.sosfiltfilt(signal.butter(4, CUTOFF_HZ, fs=sample_hz, output="sos"), x)
+    return low_passed_at(x, sample_hz, CUTOFF_HZ)
 
 
 def agreement(a, b):

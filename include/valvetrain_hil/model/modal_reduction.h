@@ -28,6 +28,11 @@ struct ModalBasis {
   Eigen::MatrixXd dropped_shapes;
   Eigen::VectorXd dropped_omega2;  ///< their w^2 [rad^2/s^2], ascending
 
+  /// The dropped modes' static flexibility over every DOF, G_res = K^-1 - Phi Lambda^-1 Phi^T,
+  /// as their sum (n x n): the difference loses the digits a soft retained mode holds (a
+  /// support of 10 N/m, 1 Hz, left 3.5 % of a 3e-9 m/N residual, measured).
+  Eigen::MatrixXd dropped_flexibility() const;
+
   /// Static (or quasi-static) displacement at the attachments under generalised forces f
   /// there: the modal part plus the residual flexibility.
   Eigen::VectorXd static_response(const Eigen::VectorXd& f_attachment) const;
