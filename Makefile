@@ -116,11 +116,14 @@ study: build
 # The real-time model's peaks against the reference's over FIDELITY_REVOLUTIONS cam revolutions
 # with their standard errors, eight elements at 700, 900 and 1100 r/min (about ten minutes, the
 # reference runs), into docs/fidelity (commit it); FIDELITY_ARGS='--reuse-reference' keeps the
-# reference runs of an earlier call when the reference model is unchanged.
+# reference runs of an earlier call when the reference model is unchanged. Then the valve
+# acceleration's synchronous cycle, In.2 at 700 r/min (docs/fidelity/valve_acceleration.png).
 FIDELITY_REVOLUTIONS ?= 12
 fidelity: build
 	@$(SETUP) && .venv/bin/python scripts/fidelity_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/fidelity \
 	  --revolutions $(FIDELITY_REVOLUTIONS) --work $(BUILD)/fidelity_runs $(FIDELITY_ARGS)
+	@.venv/bin/python scripts/valve_acceleration_cycle.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml \
+	  docs/fidelity/valve_acceleration.png --work $(BUILD)/fidelity_runs/valve_acceleration
 
 bench: build
 	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory

@@ -13,11 +13,13 @@ STAMP_ORIGIN = 1700000000.0
 
 
 def low_passed(x, sample_hz, cutoff_hz):
-    """x through a 4th-order Butterworth low-pass at cutoff_hz, zero phase (NaN read as 0):
-    the real-time fidelity tests' "low-passed at the cut-off"."""
-    import numpy as np
-    from scipy import signal
-    return signal.sosfiltfilt(signal.butter(4, cutoff_hz, fs=sample_hz, output="sos"), np.nan_to_num(x))
+    """The real-time fidelity tests' "low-passed at the cut-off": scripts/valve_acceleration_cycle.py's
+    (a 4th-order Butterworth, zero phase), imported here so that the tests that do not use it
+    need neither numpy nor scipy."""
+    import sys
+    sys.path.insert(0, str(SOURCE_DIR / "scripts"))
+    import valve_acceleration_cycle
+    return valve_acceleration_cycle.low_passed(x, sample_hz, cutoff_hz)
 
 
 def run_valvetrain(*args, check=False):

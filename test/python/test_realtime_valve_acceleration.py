@@ -23,12 +23,16 @@ Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, ass
 Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.46 dB, asserted)
 and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252 of 256
 (asserted), 3-4 kHz at 41 of 82, median +1.2 dB (held)."""
+import sys
+
 import numpy as np
 import pytest
 
-from conftest import CONFIG, low_passed as low_passed_at, run_valvetrain
+from conftest import CONFIG, SOURCE_DIR, run_valvetrain
 
 signal = pytest.importorskip("scipy.signal")
+sys.path.insert(0, str(SOURCE_DIR / "scripts"))
+import valve_acceleration_cycle as measure  # noqa: E402  the measure's functions (make fidelity draws it)
 
 RPM = 700
 REVOLUTIONS = 8               # the first settles the start; 2-8 make the synchronous cycle
@@ -38,7 +42,6 @@ REFERENCE_HZ = 200000.0       # the reference's, above its valve's ringing (10-1
 CUTOFF_HZ = 4000.0
 SEAT_EVENT_WINDOW_S = 0.5e-3  # either side of each time the reference's valve leaves or reaches its seat
 OFF_SEAT_M = 2e-6             # valve lift that counts as off its seat (above its static seat compression)
-PER_REVOLUTION = 4096         # the synchronous cycle's cam-angle grid
 
 
 def simulate(tmp_path, model, sample_hz):
@@ -53,25 +56,14 @@ def simulate(tmp_path, model, sample_hz):
 
 
 def low_passed(x, sample_hz):
-    return low_passed_at(x, sample_hz, CUTOFF_HZ)
+    return measure.low_passed(x, sample_hz, CUTOFF_HZ)
 
 
-def agreement(a, b):
-    return np.corrcoef(a, b)[0, 1], np.sqrt(np.mean((b - a) ** 2) / np.mean(a ** 2))
+agreement = measure.agreement
 
 
 def cycles(x, t, first, count):
-    """x on PER_REVOLUTION cam angles per revolution over revolutions first .. first+count-1
-    (the cam turns at a constant speed), one row per revolution. x band-limited to the cut-off
-    and sampled at 5 times it or more: brought to 200 kHz by polyphase interpolation first, so
-    the linear interpolation onto the angle grid adds nothing."""
-    fs = 1.0 / (t[1] - t[0])
-    up = int(round(REFERENCE_HZ / fs))
-    if up > 1:
-        x, t = signal.resample_poly(x, up, 1), t[0] + np.arange(len(x) * up) / REFERENCE_HZ
-    revolution_s = 60 / RPM
-    grid = (first + np.arange(count * PER_REVOLUTION) / PER_REVOLUTION) * revolution_s
-    return np.interp(grid, t, x).reshape(count, PER_REVOLUTION)
+    return measure.cycles(x, t, RPM, first, count)
 
 
 def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path):
@@ -144,8 +136,19 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
     assert np.sum(within & below_3k) >= 0.95 * below_3k.sum()  # the issue's 2 dB to 3 kHz, all but a few
     assert within.sum() >= 0.8 * counted.sum()  # all bands (measured 293 of 338): held
 
+    # Where in the cycle the residual lies (the windows from the reference's own valve lift), and
+    # the comparison drawn as make fidelity draws it.
+    windows = measure.seat_windows(cycles(ref["In.2.valve_disp_m"], ref["time_s"], 1, REVOLUTIONS - 1).mean(axis=0), RPM)
+    (open_from, open_to, _), (closing_from, closing_to, _) = windows
+    assert open_from < 86.3 < open_to and closing_from < 193.3 < closing_to  # where the valve leaves and reaches its seat
+    shares = measure.residual_by_angle(cycle_a, per_revolution_b.mean(axis=0), windows)
+    print("  the residual's share: " + ", ".join(f"{name} {100 * share:.0f} %" for name, share in shares))
+    assert abs(sum(share for _, share in shares) - 1.0) < 1e-9
+    png = tmp_path / "valve_acceleration.png"
+    measure.plot(png, RPM, CUTOFF_HZ, cycle_a, per_revolution_b.mean(axis=0), windows, "In.2 at 700 r/min")
+    assert png.stat().st_size > 10000
+
+
 
 def harmonic_levels_db(cycle):
-    """Levels of the cam harmonics 1 .. to the cut-off of one synchronous cycle."""
-    amplitude = 2 * np.abs(np.fft.rfft(cycle)) / len(cycle)
-    return 20 * np.log10(amplitude[1:int(CUTOFF_HZ / (RPM / 60)) + 1] + 1e-30)
+    return measure.harmonic_levels_db(cycle, RPM, CUTOFF_HZ)
