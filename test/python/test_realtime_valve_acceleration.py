@@ -17,8 +17,9 @@ issue's 10 % not met, held); the last revolution alone r 0.959, NRMSE 0.295 (the
 model's seat events move by how its steps fall on them: its revolutions against the
 reference's cycle NRMSE 0.17-0.29); against the 20 kHz point samples r 0.89, NRMSE 0.46.
 Most of what is left is the valve's closing (the residual's energy: 90 % from 0.5 ms before the
-reference's valve reaches its seat to 2 ms after, 191.3-201.8 deg; 4 % at the opening; printed): the valve's landing at 193.3 deg and its
-bounces, the real-time model's first bounce 39 um high against the reference's 31, its last landing at 195.7 deg against 196.6).
+reference's valve reaches its seat to 2 ms after, 191.3-201.8 deg; 4 % at the opening; printed):
+the valve's landing at 193.3 deg and its bounces, the real-time model's first bounce 39 um high
+against the reference's 31, its last landing at 195.7 deg against 196.6).
 Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, asserted).
 Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.46 dB, asserted)
 and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252 of 256
