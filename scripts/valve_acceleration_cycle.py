@@ -9,8 +9,9 @@ impact, which 20 kHz point samples fold into the band); the real-time model at i
 The functions are test_realtime_valve_acceleration.py's measure; run as a script, it runs both
 models and draws the comparison (the cycle, the landing, the residual, the harmonics):
 
-usage: valve_acceleration_cycle.py VALVETRAIN CONFIG OUT.png [--element In.2] [--cam-rpm 700]
-                                   [--revolutions 8] [--cutoff 4000] [--work DIR]"""
+usage: valve_acceleration_cycle.py VALVETRAIN CONFIG OUT.png [--element In.2] [--active LIST|all]
+                                   [--cam-rpm 700] [--revolutions 8] [--cutoff 4000] [--work DIR]
+(--active: the elements simulated, default the measured one alone)"""
 import argparse
 import pathlib
 import subprocess
@@ -83,9 +84,11 @@ def residual_by_angle(reference_cycle, other_cycle, windows):
         out.append((name, float(error[inside].sum() / error.sum())))
     return out + [("elsewhere", float(error[rest].sum() / error.sum()))]
 
-def simulate(valvetrain, config, model, element, rpm, revolutions, sample_hz, out):
-    """One run's time, valve acceleration and valve displacement of `element`."""
-    p = subprocess.run([valvetrain, "simulate", config, "--model", model, "--active", element, "--cam-rpm", str(rpm),
+def simulate(valvetrain, config, model, element, rpm, revolutions, sample_hz, out, active=None):
+    """One run's time, valve acceleration and valve displacement of `element`, with the elements
+    `active` ("all", a comma-separated list, or None for `element` alone)."""
+    selection = [] if active == "all" else ["--active", active or element]
+    p = subprocess.run([valvetrain, "simulate", config, "--model", model, *selection, "--cam-rpm", str(rpm),
                         "--duration", str((revolutions + 0.1) * 60 / rpm), "--sample-rate", str(sample_hz),
                         "--out", str(out), "--quiet"], capture_output=True, text=True)
     if p.returncode != 0:
@@ -151,7 +154,8 @@ def main():
     ap.add_argument("valvetrain")
     ap.add_argument("config")
     ap.add_argument("out_png")
-    ap.add_argument("--element", default="In.2")
+    ap.add_argument("--element", default="In.2", help="the element measured (default In.2)")
+    ap.add_argument("--active", help="the elements simulated: all, or a list (default the measured one alone)")
     ap.add_argument("--cam-rpm", type=float, default=700.0)
     ap.add_argument("--revolutions", type=int, default=8, help="the first settles the start (default 8)")
     ap.add_argument("--cutoff", type=float, default=4000.0, help="the low-pass [Hz] (default 4000, the model's)")
@@ -165,20 +169,21 @@ def main():
         work = pathlib.Path(a.work or tmp)
         work.mkdir(parents=True, exist_ok=True)
         t_ref, acc_ref, disp_ref = simulate(a.valvetrain, a.config, "reference", a.element, a.cam_rpm, a.revolutions,
-                                     FINE_HZ, work / "reference.csv")
+                                     FINE_HZ, work / "reference.csv", a.active)
         t_rt, acc_rt, _ = simulate(a.valvetrain, a.config, "realtime", a.element, a.cam_rpm, a.revolutions,
-                                   SAMPLE_HZ, work / "realtime.csv")
+                                   SAMPLE_HZ, work / "realtime.csv", a.active)
     n = a.revolutions - 1
     reference_cycle = cycles(low_passed(acc_ref, FINE_HZ, a.cutoff), t_ref, a.cam_rpm, 1, n).mean(axis=0)
     realtime_cycle = cycles(low_passed(acc_rt, SAMPLE_HZ, a.cutoff), t_rt, a.cam_rpm, 1, n).mean(axis=0)
     windows = seat_windows(cycles(disp_ref, t_ref, a.cam_rpm, 1, n).mean(axis=0), a.cam_rpm)
     r, nrmse = agreement(reference_cycle, realtime_cycle)
-    print(f"{a.element} at {a.cam_rpm:g} r/min, revolutions 2-{a.revolutions}: r {r:.3f}, NRMSE {nrmse:.3f}")
+    title = f"{a.element} at {a.cam_rpm:g} r/min" + (f" ({a.active} active)" if a.active else "")
+    print(f"{title}, revolutions 2-{a.revolutions}: r {r:.3f}, NRMSE {nrmse:.3f}")
     for (name, share), (lo, hi) in zip(residual_by_angle(reference_cycle, realtime_cycle, windows),
                                        [w[:2] for w in windows] + [(None, None)]):
         where = f" ({lo % 360:.1f}-{hi % 360:.1f} deg)" if lo is not None else ""
         print(f"  {name}{where}: {100 * share:.0f} % of the residual")
-    plot(a.out_png, a.cam_rpm, a.cutoff, reference_cycle, realtime_cycle, windows, f"{a.element} at {a.cam_rpm:g} r/min")
+    plot(a.out_png, a.cam_rpm, a.cutoff, reference_cycle, realtime_cycle, windows, title)
     print(f"wrote {a.out_png}")
 
 
