@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace valvetrain_hil;
@@ -248,4 +249,77 @@ TEST(ReducedElement, ATappetOffItsCamDeceleratesAtTheReturnPreloadOverTheTappetS
   const double tappet_accel = phi.row(ValveTrainElement::kTappet).dot(acc);
   const double expected = -p.rocker.return_preload_N / mass;
   EXPECT_NEAR(tappet_accel, expected, 0.005 * std::abs(expected));
+}
+
+namespace {
+/// The height [m] of the valve's first bounce after its closing: the largest lift between the
+/// first two touch-downs after the lift's peak, from samples of its displacement.
+double first_bounce_m(const std::vector<double>& valve_disp) {
+  const auto top = std::max_element(valve_disp.begin(), valve_disp.end());
+  auto touch = std::find_if(top, valve_disp.end(), [](double x) { return x <= 0.0; });
+  auto off = std::find_if(touch, valve_disp.end(), [](double x) { return x > 2e-6; });
+  auto again = std::find_if(off, valve_disp.end(), [](double x) { return x <= 0.0; });
+  if (again == valve_disp.end()) return NAN;
+  return *std::max_element(off, again);
+}
+}  // namespace
+
+TEST(ReducedElement, TheValvesBounceOffItsSeatNeedsItsStemAndSeatModes) {
+  // In.2 at 700 r/min on a rigid shaft, the seat acting through the residual (the element
+  // alone): the first bounce after the closing against the reference model's (CVODE, rtol
+  // 1e-8, 100 kHz samples). Below the real-time model's 4 kHz the valve's stem and seat modes
+  // (6-11 kHz) are dropped and their part of the landing is quasi-static: the bounce comes out
+  // twice too high, which is why the real-time model takes the landing as an impact. Kept to
+  // 16 kHz the bounce is the reference's (README, "What does reproduce the landing").
+  const auto e = rigid_shaft();
+  const double omega = 700 * M_PI / 30, duration = 0.05, rate = 100000, h = 1e-6;
+  ReferenceModel ref(e, {"In.2"}, SpeedProfile::constant(omega, 0.0));
+  solver::Settings s;
+  s.relative_tolerance = 1e-8;
+  auto y = ref.initial_state(0.0);
+  std::vector<double> ydot(y.size()), reference;
+  solver::Integrator integ(ref, 0.0, y, s);
+  Sample out;
+  for (int k = 1; k <= static_cast<int>(std::lround(duration * rate)); ++k) {
+    integ.advance(k / rate, y.data(), ydot.data());
+    ref.output(k / rate, y.data(), ydot.data(), out);
+    reference.push_back(out.elements[0].valve_disp_m);
+  }
+  const double bounce_ref = first_bounce_m(reference);
+  ASSERT_TRUE(std::isfinite(bounce_ref)) << "the reference's valve did not bounce";
+  const CamProfile prof(e.profiles.at("inlet"));
+  const double centre = e.cams[2].lobe_centre_cam_angle_rad;
+  const auto input = [&](double t, double& u, double& ud, double& udd) {
+    const CamLift l = prof.at(omega * t - centre);
+    u = l.lift_m;
+    ud = l.velocity_m_rad * omega;
+    udd = l.pseudo_accel_m_rad2 * omega * omega;
+  };
+  const auto bounce = [&](double cutoff_hz) {
+    const ReducedElement el(e.valve_trains[2], cutoff_hz);
+    const auto probes = ReducedElement::probe_set({el.displacement(ValveTrainElement::kValveLower)});
+    double u, ud, udd;
+    input(0.0, u, ud, udd);
+    Eigen::VectorXd x = el.equilibrium(u), v = Eigen::VectorXd::Zero(el.modes());
+    std::vector<double> disp;
+    const int per_sample = static_cast<int>(std::lround(1.0 / (rate * h)));
+    for (int k = 0; k < static_cast<int>(std::lround(duration / h)); ++k) {
+      el.rk4_step(k * h, h, input, x, v);
+      if ((k + 1) % per_sample != 0) continue;
+      input((k + 1) * h, u, ud, udd);
+      Eigen::VectorXd acc(el.modes());
+      const auto f = el.evaluate(x.data(), v.data(), u, ud, udd, acc.data());
+      double d = 0.0;
+      el.measure(probes, x.data(), v.data(), u, ud, udd, f, &d);
+      disp.push_back(d);
+    }
+    return first_bounce_m(disp);
+  };
+  const double at_4k = bounce(4000.0), at_12k = bounce(12000.0), at_16k = bounce(16000.0);
+  std::printf("the valve's first bounce: reference %.1f um; reduced below 4 kHz %.1f um, 12 kHz %.1f um, 16 kHz %.1f um\n",
+              1e6 * bounce_ref, 1e6 * at_4k, 1e6 * at_12k, 1e6 * at_16k);
+  // Measured 22.1 um; 45.6, 24.3 and 21.3 um (8 kHz 31.7, 20 kHz and every mode 22.1).
+  EXPECT_GT(at_4k / bounce_ref, 1.5);
+  EXPECT_NEAR(at_16k / bounce_ref, 1.0, 0.06);
+  EXPECT_LT(std::abs(at_12k / bounce_ref - 1.0), std::abs(at_4k / bounce_ref - 1.0) / 4);
 }
