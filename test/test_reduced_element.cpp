@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 using namespace valvetrain_hil;
 using namespace valvetrain_hil::model;
@@ -26,18 +27,23 @@ EngineParameters rigid_shaft() {
   return e;
 }
 
-/// RK4 at step h on the reduced element driven by In.2's cam at omega; normal force per sample.
-std::vector<double> reduced_run(const EngineParameters& e, double cutoff, double h, double omega,
-                                double duration, double rate) {
-  const ReducedElement el(e.valve_trains[2], cutoff);
-  const CamProfile prof(e.profiles.at("inlet"));
+/// In.2's cam lift at a constant omega as a reduced element's input (rigid shaft).
+ReducedElement::Input in2_cam(const EngineParameters& e, double omega) {
+  const auto prof = std::make_shared<CamProfile>(e.profiles.at("inlet"));
   const double centre = e.cams[2].lobe_centre_cam_angle_rad;
-  auto input = [&](double t, double& u, double& ud, double& udd) {
-    const CamLift l = prof.at(omega * t - centre);
+  return [prof, centre, omega](double t, double& u, double& ud, double& udd) {
+    const CamLift l = prof->at(omega * t - centre);
     u = l.lift_m;
     ud = l.velocity_m_rad * omega;
     udd = l.pseudo_accel_m_rad2 * omega * omega;
   };
+}
+
+/// RK4 at step h on the reduced element driven by In.2's cam at omega; normal force per sample.
+std::vector<double> reduced_run(const EngineParameters& e, double cutoff, double h, double omega,
+                                double duration, double rate) {
+  const ReducedElement el(e.valve_trains[2], cutoff);
+  const ReducedElement::Input input = in2_cam(e, omega);
   const int m = el.modes();
   double u, ud, udd;
   input(0.0, u, ud, udd);
@@ -287,14 +293,7 @@ TEST(ReducedElement, TheValvesBounceOffItsSeatNeedsItsStemAndSeatModes) {
   }
   const double bounce_ref = first_bounce_m(reference);
   ASSERT_TRUE(std::isfinite(bounce_ref)) << "the reference's valve did not bounce";
-  const CamProfile prof(e.profiles.at("inlet"));
-  const double centre = e.cams[2].lobe_centre_cam_angle_rad;
-  const auto input = [&](double t, double& u, double& ud, double& udd) {
-    const CamLift l = prof.at(omega * t - centre);
-    u = l.lift_m;
-    ud = l.velocity_m_rad * omega;
-    udd = l.pseudo_accel_m_rad2 * omega * omega;
-  };
+  const ReducedElement::Input input = in2_cam(e, omega);
   const auto bounce = [&](double cutoff_hz) {
     const ReducedElement el(e.valve_trains[2], cutoff_hz);
     const auto probes = ReducedElement::probe_set({el.displacement(ValveTrainElement::kValveLower)});

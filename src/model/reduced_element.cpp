@@ -17,7 +17,7 @@ constexpr int kConn[ReducedElement::kContacts] = {ValveTrainElement::kCamTappet,
 
 ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, bool seated_base, bool seat_by_impact,
                                bool tappet_free)
-    : full_(p), seat_law_(seated_base || !seat_by_impact) {
+    : full_(p) {
   if (tappet_free && !seated_base)
     throw std::invalid_argument("ReducedElement: a tappet-free base is a seated one (the valve on its seat)");
   const int n = full_.dof_count();
@@ -33,7 +33,7 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   closed[ValveTrainElement::kCamTappet] = !tappet_free;
   in_base_[0] = !tappet_free;
   has_law_[0] = !tappet_free;
-  has_law_[2] = seat_law_;
+  has_law_[2] = seated_base || !seat_by_impact;  // the open base's seat by impacts only
   Eigen::MatrixXd k = full_.stiffness(closed);
   const Eigen::MatrixXd c = full_.damping(closed);
   if (tappet_free) k(ValveTrainElement::kTappet, ValveTrainElement::kTappet) += kFreeTappetSupport_N_m;

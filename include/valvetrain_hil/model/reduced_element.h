@@ -261,7 +261,6 @@ class ReducedElement {
   double k_ct_ = 0, c_ct_ = 0;
   ContactLaw laws_[kContacts];
   bool in_base_[kContacts] = {true, true, false};
-  bool seat_law_ = true;  // false: the open base's seat acts by impacts only
   bool has_law_[kContacts] = {true, true, true};  // false: the contact acts by base switches only
   bool held_[kContacts] = {false, false, false};  // held_closed()
   ContactBalanceLanes balance_;  // lane 0 this element's, for evaluate() alone
