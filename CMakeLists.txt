@@ -46,6 +46,7 @@ add_library(vt_model
   src/model/modal_reduction.cpp
   src/model/reduced_element.cpp
   src/model/seat_restitution.cpp
+  src/model/valve_landing.cpp
   src/model/modal_kernels.cpp
   src/model/contact_balance.cpp
   src/model/cam_tappet_parameters.cpp

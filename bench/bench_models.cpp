@@ -37,9 +37,10 @@ void sample_as_the_node(runtime::Simulation& sim, int k, model::Sample& s) {
 }
 
 Measured run(runtime::ModelKind kind, const model::EngineParameters& e, const std::vector<std::string>& active,
-             double duration, solver::Settings settings = solver::Settings()) {
+             double duration, solver::Settings settings = solver::Settings(),
+             const model::RealtimeModelOptions& realtime = {}) {
   const auto speed = model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0);
-  auto sim = runtime::make_simulation(kind, e, active, speed, settings);
+  auto sim = runtime::make_simulation(kind, e, active, speed, settings, realtime);
   model::Sample s;
   const int n = static_cast<int>(std::lround(duration * 20000));
   Measured m;
@@ -144,6 +145,22 @@ int main(int argc, char** argv) {
               rt.simulated_s / rt.wall_s, rt_runs.size(), runs.front().get<double>(), runs.back().get<double>(), bar,
               rt.simulated_s / rt.wall_s >= bar ? "met" : "NOT met", out["realtime_over_reference"].get<double>());
   std::printf("  (its vector code: the %s variant on this CPU)\n", model::RealtimeModel::simd_variant());
+  // The opt-in landing base (RealtimeModelOptions::landing_cutoff_hz: the whole chain), three
+  // runs, the median: what it costs beside the default.
+  {
+    model::RealtimeModelOptions landing;
+    landing.landing_cutoff_hz = 20000.0;
+    std::vector<double> rtf;
+    for (int r = 0; r < 3; ++r) {
+      const Measured m = run(runtime::ModelKind::Realtime, engine, all_elements, 1.0, solver::Settings(), landing);
+      rtf.push_back(m.simulated_s / m.wall_s);
+    }
+    std::sort(rtf.begin(), rtf.end());
+    out["realtime_landing"] = {{"landing_cutoff_hz", landing.landing_cutoff_hz}, {"real_time_factor", rtf[1]},
+                               {"real_time_factor_runs", rtf}};
+    std::printf("  with the landing base (--landing-cutoff-hz 20000, opt-in): RTF %.1f (median of 3: %.1f-%.1f)\n",
+                rtf[1], rtf.front(), rtf.back());
+  }
 
   // Cost against the number of active elements.
   std::printf("real-time model against active elements:\n");

@@ -252,6 +252,9 @@ TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSam
       if (k > keep_from) out.push_back(s);
     }
     steps = m.steps_taken();
+    // The step's start is kept only where a valve may open within it (valve_may_open): each
+    // opening here was foreseen and taken again in halves.
+    EXPECT_EQ(m.unforeseen_openings(), 0);
     return peak(out, 0, &ElementSample::normal_force_N) / peak(ref, 0, &ElementSample::normal_force_N) - 1;
   };
   long whole_steps = 0, windowed_steps = 0;
@@ -304,6 +307,23 @@ TEST(RealtimeModel, AStepAllocatesNothing) {
   EXPECT_TRUE(ok) << w.failure_reason();
   EXPECT_GT(w.steps_taken(), 1000);  // some were taken again in halves
   EXPECT_EQ(g_allocations, 0) << "allocations in 1000 samples with half steps after openings";
+  // With each valve's landing on the whole chain, sub-stepped (landing_cutoff_hz): over a cam
+  // revolution at 1100 r/min every element lands.
+  RealtimeModelOptions landing;
+  landing.landing_cutoff_hz = 20000.0;
+  RealtimeModel l(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30), landing);
+  l.advance_to(5e-5);
+  l.output(s);
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 2; k <= 1100; ++k) {  // 55 ms, a cam revolution
+    ok = ok && l.advance_to(k * 5e-5);
+    l.output(s);
+  }
+  g_counting = false;
+  EXPECT_TRUE(ok) << l.failure_reason();
+  EXPECT_GE(l.landings(), 8);
+  EXPECT_EQ(g_allocations, 0) << "allocations in 1100 samples with " << l.landings() << " landings";
 }
 
 TEST(RealtimeModel, SamplesWithoutElementDetailsChangeNothingElse) {

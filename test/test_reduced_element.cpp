@@ -322,3 +322,40 @@ TEST(ReducedElement, TheValvesBounceOffItsSeatNeedsItsStemAndSeatModes) {
   EXPECT_NEAR(at_16k / bounce_ref, 1.0, 0.06);
   EXPECT_LT(std::abs(at_12k / bounce_ref - 1.0), std::abs(at_4k / bounce_ref - 1.0) / 4);
 }
+
+TEST(ReducedElement, ProjectingOntoTheWholeChainKeepsTheContactForces) {
+  // The real-time model's landing (valve_landing.h) starts from the open base's state projected
+  // on a base with every mode: the chain's physical displacement and velocity, the dropped
+  // modes' quasi-static share included, so the contact forces must not jump. They did by 234 N
+  // at 0.6 m/s of cam velocity before the projection carried the dropped modes' displacement
+  // under the damping of their quasi-static velocity (-G_res C psi u').
+  const auto e = config::load_engine_file(std::string(VT_CONFIG_DIR) + "/engine_4cyl_diesel.yaml").engine;
+  const auto& p = e.valve_trains[2];
+  const ReducedElement open(p, 4000.0, false, true), whole(p, 1e9);
+  ASSERT_EQ(whole.modes(), whole.full().dof_count());
+  const auto to = open.projection_to(whole);
+  for (double u : {0.4e-3, 2e-3}) {
+    for (int c = 0; c < 4; ++c) {
+      // At rest; the cam moving at 0.6 m/s; the shaft accelerating at the cam; modes moving.
+      const double u_dot = c == 1 ? -0.6 : 0.0, u_ddot_shaft = c == 2 ? 300.0 : 0.0;
+      std::vector<double> acc(static_cast<std::size_t>(open.modes())), eta_dot(acc.size(), 0.0);
+      if (c == 3)
+        for (std::size_t i = 0; i < eta_dot.size(); ++i) eta_dot[i] = 0.01 * std::sin(1.0 + static_cast<double>(i));
+      const Eigen::VectorXd eta = open.equilibrium(u);
+      const auto f = open.evaluate(eta.data(), eta_dot.data(), u, u_dot, 1000.0 + u_ddot_shaft, acc.data(),
+                                   ReducedElement::Forces(), 1e-10, u_ddot_shaft);
+      std::vector<double> x(static_cast<std::size_t>(whole.modes())), v(x.size()), a(x.size());
+      ReducedElement::project(to, open.modes(), eta.data(), eta_dot.data(), u, u_dot, 1000.0 + u_ddot_shaft, f, x.data(),
+                              v.data());
+      const auto g = whole.evaluate(x.data(), v.data(), u, u_dot, 1000.0 + u_ddot_shaft, a.data(),
+                                    ReducedElement::Forces(), 1e-10, u_ddot_shaft);
+      // The shaft's share of the input's acceleration is matched at half the cut-off in the
+      // open base's contacts alone (ReducedElement::kInertiaMatchFraction), not in the
+      // projection: there the forces differ by that match (2 N of 650).
+      const double tol = c == 2 ? 0.01 * f.contact_N[0] : 1e-6 * f.contact_N[0];
+      EXPECT_NEAR(g.contact_N[0], f.contact_N[0], tol) << "cam force, lift " << u * 1e3 << " mm, case " << c;
+      EXPECT_NEAR(g.contact_N[1], f.contact_N[1], c == 2 ? 0.01 * f.contact_N[1] : 1e-6 * f.contact_N[1])
+          << "lash force, lift " << u * 1e3 << " mm, case " << c;
+    }
+  }
+}

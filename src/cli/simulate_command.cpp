@@ -68,8 +68,12 @@ const char* kHelp =
     "                         (default 3e-4; 0: whole steps throughout)\n"
     "  --shaft-support X      realtime: the shaft's bending modes up to X times the cut-off\n"
     "                         kept as support modes (default 1.25; 1: none)\n"
-    "  --seat-impacts KIND    realtime: bounce (default: the valve bounces off its seat with\n"
-    "                         the reference valve's restitution) or plastic\n"
+    "  --landing-cutoff-hz F  realtime: each valve's landing on its seat on a base with its\n"
+    "                         modes below F (20000: the whole chain), that element sub-stepped\n"
+    "                         (default 0: off, the landing an impact; README, \"Two models\")\n"
+    "  --seat-impacts KIND    realtime without a landing base: bounce (default: the valve\n"
+    "                         bounces off its seat with the reference valve's restitution) or\n"
+    "                         plastic\n"
     "  --tappet-flight-steps N  realtime: a tappet flying off its cam with the valve seated for\n"
     "                         N steps or more flies on the tappet-free base (default 4; 0: never)\n"
     "  --can-profile NAME     FILE.candump: fd (default) or classic frames and rates (bus-load --help)\n"
@@ -107,7 +111,7 @@ int run_simulate(const std::vector<std::string>& argv) {
                        {"--cam-rpm", "--duration", "--out", "--sample-rate", "--state-rate",
                         "--active", "--start-angle-rad", "--model", "--namespace",
                         "--stamp-origin", "--speed-profile", "--integrator", "--rtol",
-                        "--fixed-step", "--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts",
+                        "--fixed-step", "--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--landing-cutoff-hz",
                         "--tappet-flight-steps", "--can-profile",
                         "--sensors"},
                        {"--quiet", "--help"});
@@ -151,7 +155,8 @@ int run_simulate(const std::vector<std::string>& argv) {
       if (args.has("--rtol")) throw std::invalid_argument("--rtol: the realtime model has no tolerance (fixed step)");
     } else {
       for (const char* option :
-           {"--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--tappet-flight-steps"})
+           {"--cutoff-hz", "--opening-window", "--shaft-support", "--seat-impacts", "--tappet-flight-steps",
+            "--landing-cutoff-hz"})
         if (args.has(option)) throw std::invalid_argument(std::string(option) + ": only with --model realtime");
       settings.method = solver::method_from_name(args.value("--integrator").value_or("cvode-bdf"));
     }
@@ -169,6 +174,11 @@ int run_simulate(const std::vector<std::string>& argv) {
     if (*steps < 0.0)
       throw UsageError("--tappet-flight-steps " + *args.value("--tappet-flight-steps") + ": expected 0 or more steps");
     realtime.tappet_flight_steps = *steps;
+  }
+  if (const auto landing = args.number("--landing-cutoff-hz", -HUGE_VAL)) {
+    if (*landing < 0.0)
+      throw UsageError("--landing-cutoff-hz " + *args.value("--landing-cutoff-hz") + ": expected 0 (none) or a frequency in Hz");
+    realtime.landing_cutoff_hz = *landing;
   }
   if (const auto impacts = args.value("--seat-impacts")) {
     if (*impacts != "bounce" && *impacts != "plastic")

@@ -10,6 +10,7 @@
 #include "valvetrain_hil/model/modal_reduction.h"
 #include "valvetrain_hil/model/phasing.h"
 #include "valvetrain_hil/model/seat_restitution.h"
+#include "valvetrain_hil/model/valve_landing.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -150,9 +151,19 @@ struct RealtimeModel::ElementMotion {
   ReducedElement::Forces forces;
   // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
   bool engaged = true;
+  // The valve's landing (RealtimeModel::enter_landing): its state on the landing base, since
+  // when, since when the seat has held the valve without letting go (NAN: open).
+  bool landing = false;
+  double landing_since_t = 0.0, seat_held_since_t = NAN;
+  double landing_retry_t = 0.0;  // a landing that could not end tries again from then on
+  // The cam input at the last evaluation (u, u', u'') and its time: where a landing's
+  // sub-steps start.
+  double input_t = 0.0, input[3] = {0.0, 0.0, 0.0};
 };
 
 struct RealtimeModel::Element : ElementMotion {
+  ValveLanding::Input landing_input() const { return {u, u_dot, u_ddot, u_ddot_shaft}; }
+  ValveLanding::State landing_state;  // while landing (not in ElementMotion: StepStart copies it only then)
   // The last evaluation's input and lubrication, for the film update and the outputs (every
   // evaluation sets them anew before reading them, so a step taken again needs no copy of
   // them; only the quasi-static start reads lub.film_dh_m across evaluations, and it takes no
@@ -188,6 +199,11 @@ struct RealtimeModel::Element : ElementMotion {
   // Each base's coordinates' flows over the step lengths of flows_ (same index): copied in at a
   // base switch (recomputing them, sines and exponentials, was 5 % of a run's instructions).
   std::vector<FlowCoefficients> base_flows[kBases][2];  // [base][flows_ index], slots each
+  // The landing base (RealtimeModelOptions::landing_cutoff_hz; null: none), the projections
+  // from the open base onto it and from it onto each base, its outputs' probes.
+  std::unique_ptr<ValveLanding> lander;
+  ReducedElement::Projection to_landing, from_landing[kBases];
+  ReducedElement::ProbeSet landing_probes;
 };
 
 RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::string>& active,
@@ -293,9 +309,22 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   }
   elements_.resize(static_cast<std::size_t>(nc));
   int offset = 0;
+  if (options_.landing_cutoff_hz > 0.0 && !(options_.landing_cutoff_hz > options_.cutoff_hz))
+    throw std::invalid_argument("realtime landing cut-off " + std::to_string(options_.landing_cutoff_hz) +
+                                " Hz: must be above the cut-off (" + std::to_string(options_.cutoff_hz) +
+                                " Hz), or 0 for none");
   for (int j = 0; j < nc; ++j) {
     const CamParameters& cam = e.cams[static_cast<std::size_t>(cam_of[static_cast<std::size_t>(j)])];
     Element& el = elements_[static_cast<std::size_t>(j)];
+    const ValveTrainParameters& element_p = e.valve_trains[static_cast<std::size_t>(cam_of[static_cast<std::size_t>(j)])];
+    // The outputs that are linear in the state (Element::Probe's order).
+    const auto element_probes = [&](const ReducedElement& rm) {
+      return ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
+                                        rm.displacement(ValveTrainElement::kValveLower),
+                                        rm.velocity(ValveTrainElement::kValveLower),
+                                        rm.connection_force(ValveTrainElement::kPushrodSpring),
+                                        rm.connection_force(ValveTrainElement::kSpringSegments + element_p.spring.elements - 1)});
+    };
     el.name = cam.name;
     el.cam = j;
     el.cos_a = std::cos(cam.tappet_axis_angle_rad);
@@ -311,16 +340,19 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
     for (int b = 0; b < Element::kBases; ++b) {
       el.bases[b] = std::make_unique<ReducedElement>(p, fc, b != Element::kOpen, /*seat_by_impact=*/true,
                                                      /*tappet_free=*/b == Element::kFree);
-      const ReducedElement& rm = *el.bases[b];
-      el.probes[b] = ReducedElement::probe_set({rm.displacement(ValveTrainElement::kTappet),
-                                                rm.displacement(ValveTrainElement::kValveLower),
-                                                rm.velocity(ValveTrainElement::kValveLower),
-                                                rm.connection_force(ValveTrainElement::kPushrodSpring),
-                                                rm.connection_force(ValveTrainElement::kSpringSegments + p.spring.elements - 1)});
+      el.probes[b] = element_probes(*el.bases[b]);
     }
     for (int from = 0; from < Element::kBases; ++from)
       for (int to = 0; to < Element::kBases; ++to)
         if (to != from) el.projection[from][to] = el.bases[from]->projection_to(*el.bases[to]);
+    if (options_.landing_cutoff_hz > 0.0) {
+      el.lander = std::make_unique<ValveLanding>(p, options_.landing_cutoff_hz, options_.landing_steps_per_period,
+                                                 options_.landing_output_below_hz);
+      const ReducedElement& lm = el.lander->model();
+      el.to_landing = el.bases[Element::kOpen]->projection_to(lm);
+      for (int b = 0; b < Element::kBases; ++b) el.from_landing[b] = lm.projection_to(*el.bases[b]);
+      el.landing_probes = element_probes(lm);
+    }
     el.model = el.bases[0].get();
     el.slots = 0;
     for (const auto& b : el.bases) el.slots = std::max(el.slots, b->modes());
@@ -409,6 +441,11 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
   if (!elements_.empty()) {
     const auto& om = elements_[0].model->basis().omega_rad_s;
     for (int i = 0; i < om.size(); ++i) retained_.element_hz.push_back(om[i] / (2 * M_PI));
+    if (const ValveLanding* l = elements_[0].lander.get()) {
+      const auto& ol = l->model().basis().omega_rad_s;
+      for (int i = 0; i < ol.size(); ++i) retained_.landing_hz.push_back(ol[i] / (2 * M_PI));
+      retained_.landing_substep_s = l->max_substep_s();
+    }
   }
   double high = 0.0, high_support = 0.0;
   for (const auto* list : {&retained_.element_hz, &retained_.torsion_hz})
@@ -450,20 +487,28 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
                                 std::to_string(std::min({h_freq, h_damp, h_support}) * 1e6) + " us");
 
   layout_.model_name = "realtime";
-  char desc[400], window[96] = "", support[96] = "";
+  char desc[600], window[96] = "", support[96] = "", landing[200] = "";
   if (options_.opening_window_s > 0.0)
     std::snprintf(window, sizeof window, ", halved for %.2g ms after each valve opening", options_.opening_window_s * 1e3);
   if (high_support > 0.0)
     std::snprintf(support, sizeof support, "; the shaft's bending modes to %.0f Hz as support modes", high_support);
+  if (!retained_.landing_hz.empty())
+    std::snprintf(landing, sizeof landing,
+                  "; each valve's landing on its seat on a %.0f Hz base (%zu modes, highest %.0f Hz), "
+                  "sub-stepped at %.1f us or less",
+                  options_.landing_cutoff_hz, retained_.landing_hz.size(), retained_.landing_hz.back(),
+                  retained_.landing_substep_s * 1e6);
   std::snprintf(desc, sizeof desc,
                 "realtime: modal reduction of the reference model below %.0f Hz (%d coordinates, "
                 "highest retained %.0f Hz%s), %s scheme, fixed steps of at most %.1f us (equal ones to each "
-                "output sample%s)",
-                options_.cutoff_hz, n_, high, support, to_string(options_.scheme), step_ * 1e6, window);
+                "output sample%s)%s",
+                options_.cutoff_hz, n_, high, support, to_string(options_.scheme), step_ * 1e6, window, landing);
   layout_.model_description = desc;
   layout_.node_positions_m = fe.node_positions_m();
   step_start_ = std::make_unique<StepStart>();
   step_start_->elements.resize(elements_.size());
+  step_start_->landing.resize(elements_.size());
+  step_start_->watched.resize(elements_.size());
   step_start_->shaft_accel.assign(static_cast<std::size_t>(n_), 0.0);
   reset(0.0);
   save_step_start();  // sized once: a step allocates nothing
@@ -544,9 +589,18 @@ VT_CLONES [[gnu::flatten]] void RealtimeModel::evaluate(double t, const double* 
                           ReducedElement::kNewtonIterations);
   for (auto& el : elements_) {
     const int j = el.cam;
-    el.forces = ReducedElement::forces_of(balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
-    el.model->accelerations(x + el.offset, v + el.offset, el.u, el.u_dot, el.forces.correction_N.data(), a + el.offset,
-                            !coupling_only || stiffness_in_kicks_, !coupling_only);
+    if (el.landing && !quasi_static_) {  // its slots rest at zero (enter_landing)
+      land(el, t);
+      std::fill(a + el.offset, a + el.offset + el.slots, 0.0);
+    } else {
+      el.forces = ReducedElement::forces_of(balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
+      el.model->accelerations(x + el.offset, v + el.offset, el.u, el.u_dot, el.forces.correction_N.data(),
+                              a + el.offset, !coupling_only || stiffness_in_kicks_, !coupling_only);
+    }
+    el.input_t = t;
+    el.input[0] = el.u;
+    el.input[1] = el.u_dot;
+    el.input[2] = el.u_ddot;
     const double fn = el.forces.contact_N[0];
     el.lub.normal_force = fn;
     cam_tappet_lubrication<double>(el.contact, el.lift.lift_m, el.lift.velocity_m_rad,
@@ -633,6 +687,15 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
     std::fill(x, x + el.slots, 0.0);
     std::fill(v, v + el.slots, 0.0);
   }
+  start_in_base(el, base);
+  if (project) {
+    el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    el.seat_impulse_m_s += probe[Element::kValveVel];
+  }
+}
+
+void RealtimeModel::start_in_base(Element& el, int base) {
+  const auto off = static_cast<std::size_t>(el.offset);
   el.base = base;
   el.model = el.bases[base].get();
   load_base(el);
@@ -642,13 +705,115 @@ void RealtimeModel::set_base(Element& el, int base, bool project) {
   // 1100 r/min bending from 7 of 8 elements within 5 % to 4 (make fidelity, measured).
   double* a = a_.data() + off;
   std::fill(a, a + el.slots, 0.0);
-  // The new base's coupling accelerations at the projected state: the next step's first kick.
-  el.forces = el.model->coupling(x, v, el.u, el.u_dot, el.u_ddot, a, stiffness_in_kicks_, ReducedElement::Forces(),
-                                 el.u_ddot_shaft);
-  if (project) {
-    el.model->measure(el.probes[el.base], x, v, el.u, el.u_dot, el.u_ddot, el.forces, probe);
-    el.seat_impulse_m_s += probe[Element::kValveVel];
+  el.forces = el.model->coupling(x_.data() + off, v_.data() + off, el.u, el.u_dot, el.u_ddot, a, stiffness_in_kicks_,
+                                 ReducedElement::Forces(), el.u_ddot_shaft);
+}
+
+double RealtimeModel::valve_point_accel(const Element& el) const {
+  const double* inverse_mass =
+      options_.scheme == RealtimeScheme::MatchedVerlet ? flows_[last_flows_].inverse_mass.data() + el.offset : nullptr;
+  return el.model->valve_accel_from_coupling(x_.data() + el.offset, v_.data() + el.offset, a_.data() + el.offset,
+                                             stiffness_in_kicks_, el.u_ddot, inverse_mass);
+}
+
+double RealtimeModel::valve_velocity(const Element& el) const {
+  if (el.landing) return el.lander->valve_velocity(el.landing_state, el.landing_input());
+  double probe[Element::kProbes];
+  el.model->measure(el.probes[el.base], x_.data() + el.offset, v_.data() + el.offset, el.u, el.u_dot, el.u_ddot,
+                    el.forces, probe);
+  return probe[Element::kValveVel];
+}
+
+bool RealtimeModel::lands_within(const Element& el, double h) const {
+  // The seat's gap (its compression negated) and how fast it closes, at the step's end.
+  const double gap = -el.forces.compression_m[2], closing = el.forces.compression_rate_m_s[2];
+  // On the closing flank only (the cam's input falling): at the opening the valve's ringing
+  // can turn it toward the seat it has just left, without its reaching it.
+  return el.lander && el.base == Element::kOpen && el.u_dot < 0.0 && closing > 0.0 && gap >= 0.0 &&
+         gap < options_.landing_entry_steps * h * closing;
+}
+
+void RealtimeModel::enter_landing(Element& el) {
+  const auto off = static_cast<std::size_t>(el.offset);
+  el.lander->start(el.landing_state, el.to_landing, el.model->modes(), x_.data() + off, v_.data() + off, el.forces,
+                   el.landing_input());
+  for (auto* state : {&x_, &v_, &a_}) std::fill(state->begin() + el.offset, state->begin() + el.offset + el.slots, 0.0);
+  el.forces = el.landing_state.forces;
+  el.landing = true;
+  el.landing_since_t = el.landing_retry_t = t_;
+  ++landings_;
+  el.seat_held_since_t = el.forces.contact_N[2] > 0.0 ? t_ : NAN;
+}
+
+VT_CLONES void RealtimeModel::land(Element& el, double t) {
+  const double t0 = el.input_t, span = t - t0;
+  if (!(span > 0.0)) return;
+  ValveLanding& lander = *el.lander;
+  const int n = lander.substeps(span);
+  const double hs = span / n;
+  const double u0 = el.input[0], v0 = el.input[1] * span, u1 = el.u, v1 = el.u_dot * span;
+  for (int k = 1; k <= n; ++k) {
+    ValveLanding::Input in = el.landing_input();
+    const double tk = k == n ? t : t0 + k * hs;
+    if (k < n) {
+      // The input between the step's ends: the cubic through their lifts and rates (the lift
+      // and the shaft's motion at the cam are smooth over a step; the acceleration linear).
+      const double r = static_cast<double>(k) / n, r2 = r * r, r3 = r2 * r;
+      in.u = (2 * r3 - 3 * r2 + 1) * u0 + (r3 - 2 * r2 + r) * v0 + (3 * r2 - 2 * r3) * u1 + (r3 - r2) * v1;
+      in.u_dot = ((6 * r2 - 6 * r) * (u0 - u1) + (3 * r2 - 4 * r + 1) * v0 + (3 * r2 - 2 * r) * v1) / span;
+      in.u_ddot = el.input[2] + r * (el.u_ddot - el.input[2]);
+    }
+    lander.substep(el.landing_state, hs, in);
+    if (!(el.landing_state.forces.contact_N[2] > 0.0))
+      el.seat_held_since_t = NAN;
+    else if (std::isnan(el.seat_held_since_t))
+      el.seat_held_since_t = tk;
   }
+  el.forces = el.landing_state.forces;
+}
+
+int RealtimeModel::landing_done(const Element& el, double h) const {
+  const ReducedElement::Forces& f = el.landing_state.forces;
+  const bool seated = f.contact_N[2] > 0.0;
+  if (!seated) {  // off its seat: a flight long enough for the open base
+    const double leaving = -f.compression_rate_m_s[2];
+    if (leaving > 0.0 && 2.0 * leaving / el.seat_deceleration_m_s2 >= options_.landing_flight_steps * h)
+      return Element::kOpen;
+  } else if (t_ - el.seat_held_since_t >= options_.landing_settle_s) {
+    return Element::kSeated;
+  }
+  return -1;
+}
+
+bool RealtimeModel::leave_landing(Element& el, int base, bool forced) {
+  const auto off = static_cast<std::size_t>(el.offset);
+  const double vv = valve_velocity(el);
+  const ValveLanding::State& ls = el.landing_state;
+  double eta[ReducedElement::kMaxModes], eta_dot[ReducedElement::kMaxModes];
+  ReducedElement::project(el.from_landing[base], el.lander->model().modes(), ls.eta.data(), ls.eta_dot.data(), el.u,
+                          el.u_dot, el.u_ddot, ls.forces, eta, eta_dot);
+  const int m = el.bases[base]->modes();
+  for (int i = 0; i < el.slots; ++i) {
+    x_[off + static_cast<std::size_t>(i)] = i < m ? eta[i] : 0.0;
+    v_[off + static_cast<std::size_t>(i)] = i < m ? eta_dot[i] : 0.0;
+  }
+  el.landing = false;
+  start_in_base(el, base);
+  // Not where the base's modes would lose the valve's motion: the stem's and seat's modes,
+  // still ringing, carry a share of its velocity that the base drops (after a bounce into the
+  // rocker, 43 % of it; measured on In.2 at 700 r/min).
+  if (!forced && base == Element::kOpen && !(std::abs(valve_velocity(el) - vv) <= options_.landing_leave_speed_m_s)) {
+    for (auto* state : {&x_, &v_, &a_}) std::fill(state->begin() + el.offset, state->begin() + el.offset + el.slots, 0.0);
+    if (el.base != Element::kOpen) {
+      el.base = Element::kOpen;
+      el.model = el.bases[Element::kOpen].get();
+      load_base(el);
+    }
+    el.landing = true;
+    el.forces = ls.forces;
+    return false;
+  }
+  return true;
 }
 
 int RealtimeModel::seat_base(const Element& el) {
@@ -677,6 +842,20 @@ void RealtimeModel::contact_switches(double h) {
   // modes carry the stem only up to the cut-off: its bounce is given by the restitution, not
   // integrated.
   for (auto& el : elements_) {
+    if (el.landing) {
+      if (t_ >= el.landing_retry_t)
+        if (const int base = landing_done(el, h); base >= 0) {
+          if (leave_landing(el, base, false)) continue;
+          el.landing_retry_t = t_ + kLandingRetry_s;
+        }
+      if (t_ - el.landing_since_t >= options_.landing_max_s)
+        leave_landing(el, el.landing_state.forces.contact_N[2] > 0.0 ? Element::kSeated : Element::kOpen, true);
+      continue;
+    }
+    if (lands_within(el, h)) {
+      enter_landing(el);
+      continue;
+    }
     const int base = contact_base(el, h);
     if (base == el.base) continue;
     if (options_.seat_bounces && el.base == Element::kOpen) {  // the valve reached its seat
@@ -827,12 +1006,21 @@ bool RealtimeModel::advance_to(double t) {
       if (!step(0.5 * h) || !step(0.5 * h)) return false;
       continue;
     }
-    if (watch) save_step_start();
+    // The whole state is saved only where a valve may open within the step (copying it every
+    // step was 5 % of a run's instructions); the contact states that tell an opening always.
+    const bool saved = watch && valve_may_open(h);
+    if (saved) save_step_start();
+    if (watch) watch_contacts();
     if (!step(h)) return false;
     if (watch && valve_opened_since_step_start()) {  // taken again in halves, the window opens
-      restore_step_start();
-      fine_until_t_ = t_ + options_.opening_window_s;
-      if (!step(0.5 * h) || !step(0.5 * h)) return false;
+      if (saved) {
+        restore_step_start();
+        fine_until_t_ = t_ + options_.opening_window_s;
+        if (!step(0.5 * h) || !step(0.5 * h)) return false;
+      } else {  // not foreseen: the window opens from here
+        ++unforeseen_openings_;
+        fine_until_t_ = t_ + options_.opening_window_s;
+      }
     }
   }
   t_ = t;  // no drift of the sample grid
@@ -847,16 +1035,43 @@ VT_CLONES void RealtimeModel::save_step_start() {
   const auto shaft = static_cast<std::ptrdiff_t>(shaft_->y.offset);  // the elements' entries are not read
   std::copy(shaft_accel_.begin() + shaft, shaft_accel_.end(), s.shaft_accel.begin() + shaft);
   s.loads = shaft_->loads;
-  for (std::size_t i = 0; i < elements_.size(); ++i) s.elements[i] = elements_[i];
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    s.elements[i] = elements_[i];
+    if (elements_[i].landing) s.landing[i] = elements_[i].landing_state;
+  }
   s.t = t_;
+}
+
+bool RealtimeModel::valve_may_open(double h) const {
+  const double reach = kOpeningLookahead * h;
+  for (const auto& el : elements_) {
+    if (el.landing) continue;
+    const ReducedElement::Forces& f = el.forces;
+    // The seat's compression, or the lash's gap, closing to zero within the reach at its rate;
+    // a seated valve whose rocker presses on it (the lash closed) is about to lift.
+    if (el.base != Element::kOpen &&
+        (f.contact_N[1] > 0.0 || f.compression_m[2] + std::min(f.compression_rate_m_s[2], 0.0) * reach <= 0.0))
+      return true;
+    if (!(f.contact_N[1] > 0.0) && f.compression_m[1] + std::max(f.compression_rate_m_s[1], 0.0) * reach > 0.0)
+      return true;
+  }
+  return false;
+}
+
+void RealtimeModel::watch_contacts() {
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    const Element& el = elements_[i];
+    step_start_->watched[i] = {el.base, el.landing, el.forces.contact_N[1]};
+  }
 }
 
 bool RealtimeModel::valve_opened_since_step_start() const {
   for (std::size_t i = 0; i < elements_.size(); ++i) {
-    const ElementMotion& before = step_start_->elements[i];
+    const StepStart::Watched& before = step_start_->watched[i];
     const Element& now = elements_[i];
+    if (before.landing || now.landing) continue;  // a landing is sub-stepped already
     if (before.base != Element::kOpen && now.base == Element::kOpen) return true;  // the valve left its seat
-    if (!(before.forces.contact_N[1] > 0.0) && now.forces.contact_N[1] > 0.0) return true;  // the rocker met the valve
+    if (!(before.lash_N > 0.0) && now.forces.contact_N[1] > 0.0) return true;  // the rocker met the valve
   }
   return false;
 }
@@ -873,6 +1088,7 @@ void RealtimeModel::restore_step_start() {
     Element& el = elements_[i];
     const bool rebase = el.base != s.elements[i].base;
     static_cast<ElementMotion&>(el) = s.elements[i];
+    if (el.landing) el.landing_state = s.landing[i];
     if (rebase) load_base(el);
   }
   t_ = s.t;
@@ -917,6 +1133,7 @@ double RealtimeModel::static_state(double t, std::vector<double>& x) {
 
 void RealtimeModel::reset(double t0) {
   quasi_static_ = true;
+  for (auto& el : elements_) el.landing = false;
   std::fill(shaft_accel_.begin(), shaft_accel_.end(), 0.0);
   std::vector<double> x0;
   const auto solve_from_rest = [&] {
@@ -956,6 +1173,7 @@ void RealtimeModel::reset(double t0) {
   evaluate(t0, x_.data(), v_.data(), a_.data(), true);
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_.data());
   steps_ = 0;
+  unforeseen_openings_ = landings_ = 0;
   evaluations_ = 0;
   failure_.clear();
   last_output_t_ = NAN;
@@ -1019,19 +1237,24 @@ VT_CLONES void RealtimeModel::output(Sample& out) {
     o.entraining_velocity_m_s = el.lub.entraining_velocity_m_s;
     o.contact_offset_m = el.lub.contact_offset_m;
     o.seat_force_N = el.forces.contact_N[2];
-    const double* inverse_mass =
-        options_.scheme == RealtimeScheme::MatchedVerlet ? flows_[last_flows_].inverse_mass.data() + el.offset : nullptr;
-    o.valve_accel_mps2 =
-        m.valve_accel_from_coupling(eta, eta_dot, a_.data() + el.offset, stiffness_in_kicks_, el.u_ddot, inverse_mass);
     // The seat's impacts since the last output as the mean acceleration over that interval
     // (what an accelerometer sampled with a boxcar average reads; below the cut-off the
     // impact is short enough for its length not to matter).
     const double interval = std::isfinite(last_output_t_) && t_ > last_output_t_ ? t_ - last_output_t_ : step_;
-    o.valve_accel_mps2 += el.seat_impulse_m_s / interval;
+    // Landing, the landing base's acceleration as it is, sampled like the reference's: its
+    // 10-16 kHz ringing lands at 4-10 kHz at a 20 kHz output, above the cut-off. (Its mean
+    // over the sample instead, the valve's change of velocity, is half a sample late: on In.2
+    // at 700 r/min NRMSE 21 % against 11.5 %, measured.)
+    o.valve_accel_mps2 = el.landing ? el.lander->valve_acceleration(el.landing_state, el.landing_input())
+                                    : valve_point_accel(el) + el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
     if (!element_details(i)) continue;
     double probe[Element::kProbes];
-    m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
+    if (el.landing)
+      el.lander->model().measure(el.landing_probes, el.landing_state.eta.data(), el.landing_state.eta_dot.data(), el.u,
+                                 el.u_dot, el.u_ddot, el.forces, probe);
+    else
+      m.measure(el.probes[el.base], eta, eta_dot, el.u, el.u_dot, el.u_ddot, el.forces, probe);
     o.tappet_disp_m = probe[Element::kTappetDisp];
     o.pushrod_force_N = probe[Element::kPushrodForce];
     o.spring_force_N = el.spring_preload_N + probe[Element::kSpringForce];

@@ -101,7 +101,8 @@ ReducedElement::ReducedElement(const ValveTrainParameters& p, double cutoff_hz, 
   // its force loads the retained modes and, through the residual, the contacts. Without it
   // the force is ~8 % low on the opening flank and high on the closing one (measured).
   modal_input_rate_ = -(phi.transpose() * (c * psi));
-  res_damping_ = -(b.transpose() * (g_res * (c * psi)));
+  g_res_damping_ = -(g_res * (c * psi));
+  res_damping_ = b.transpose() * g_res_damping_;
   psi_ = psi;
   res_inertia_ = b.transpose() * g_res_inertia_;
   valve_input_accel_ = g_res_input_[ValveTrainElement::kValveLower] * k_ct_;
@@ -216,8 +217,8 @@ ReducedElement::Forces ReducedElement::rk4_step(double t, double h, const Input&
 
 double ReducedElement::valve_accel_from_coupling(const double* eta, const double* eta_dot,
                                                  const double* coupling, bool with_own_stiffness,
-                                                 double u_ddot, const double* inverse_mass) const {
-  const int m = modes();
+                                                 double u_ddot, const double* inverse_mass, int first_modes) const {
+  const int m = first_modes >= 0 ? std::min(first_modes, modes()) : modes();
   double a = valve_input_accel_ * u_ddot;
   if (inverse_mass)  // a mass-scaled Verlet: each mode's stiffness is in its kicks
     return a + kernels::weighted_dot_pair(m, valve_row_.data(), coupling, valve_row_damping_.data(), eta_dot, inverse_mass);
@@ -245,6 +246,7 @@ ReducedElement::Projection ReducedElement::projection_to(const ReducedElement& t
   p.on_input_force = phi_m * g_res_input_;
   p.on_u_ddot = phi_m * g_res_inertia_;
   p.on_u_dot = phi_m * psi_;
+  p.on_u_dot_displacement = phi_m * g_res_damping_;
   p.k_input = k_ct_;
   p.c_input = c_ct_;
   return p;
@@ -255,7 +257,9 @@ void ReducedElement::project(const Projection& p, int from_modes, const double* 
   const double f_in = p.k_input * u + p.c_input * u_dot;
   const Eigen::Index to_modes = p.on_eta.rows();
   for (Eigen::Index i = 0; i < to_modes; ++i) {
-    double x = p.constant[i] + p.on_input_force[i] * f_in + p.on_u_ddot[i] * u_ddot, v = p.on_u_dot[i] * u_dot;
+    double x = p.constant[i] + p.on_input_force[i] * f_in + p.on_u_ddot[i] * u_ddot +
+               p.on_u_dot_displacement[i] * u_dot,
+           v = p.on_u_dot[i] * u_dot;
     for (int j = 0; j < kContacts; ++j) x += p.on_correction(i, j) * f.correction_N[j];
     for (int j = 0; j < from_modes; ++j) {
       x += p.on_eta(i, j) * eta[j];
@@ -273,6 +277,7 @@ ReducedElement::Probe ReducedElement::displacement(int dof) const {
   p.constant = g_res_const_[dof];
   p.on_input_force = g_res_input_[dof];
   p.on_u_ddot = g_res_inertia_[dof];
+  p.on_u_dot = g_res_damping_[dof];
   p.on_correction = -g_res_b_.row(dof).transpose();
   return p;
 }
@@ -297,7 +302,7 @@ ReducedElement::Probe ReducedElement::connection_force(int connection) const {
     p.on_input_force += c.stiffness * a * d.on_input_force;
     p.on_u_ddot += c.stiffness * a * d.on_u_ddot;
     p.on_correction += c.stiffness * a * d.on_correction;
-    p.on_u_dot += c.damping * a * v.on_u_dot;
+    p.on_u_dot += c.stiffness * a * d.on_u_dot + c.damping * a * v.on_u_dot;
   }
   p.on_u += c.stiffness * c.a_input;
   p.on_u_dot += c.damping * c.a_input;

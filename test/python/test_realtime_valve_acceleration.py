@@ -21,6 +21,9 @@ reference's valve reaches its seat to 2 ms after, 191.3-201.8 deg; 4 % at the op
 the valve's landing at 193.3 deg and its bounces, the real-time model's first bounce 39 um high
 against the reference's 31, its last landing at 195.7 deg against 196.6).
 Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, asserted).
+With the opt-in landing base (--landing-cutoff-hz 20000: the valve lands on the whole chain,
+sub-stepped; README, "The landing base") r 0.993, NRMSE 0.126 (asserted below 0.15 and 3 points
+below the default's).
 Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.46 dB, asserted)
 and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252 of 256
 (asserted), 3-4 kHz at 41 of 82, median +1.2 dB (held)."""
@@ -45,11 +48,11 @@ SEAT_EVENT_WINDOW_S = 0.5e-3  # either side of each time the reference's valve l
 OFF_SEAT_M = 2e-6             # valve lift that counts as off its seat (above its static seat compression)
 
 
-def simulate(tmp_path, model, sample_hz):
-    csv = tmp_path / f"{model}.csv"
+def simulate(tmp_path, model, sample_hz, *extra):
+    csv = tmp_path / f"{model}{len(extra)}.csv"
     run_valvetrain("simulate", CONFIG, "--model", model, "--active", "In.2", "--cam-rpm", RPM,
                    "--duration", DURATION_S, "--sample-rate", sample_hz, "--out", csv,
-                   "--quiet", check=True)
+                   "--quiet", *extra, check=True)
     lines = [l for l in csv.read_text().splitlines() if not l.startswith("#")]
     head = lines[0].split(",")
     data = np.genfromtxt(lines[1:], delimiter=",")
@@ -116,6 +119,14 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
           f"{100 * away.mean():.0f} % of the cycle): r {r_away:.3f}, NRMSE {nrmse_away:.3f}; "
           f"the events hold {100 * share:.0f} % of the reference's energy")
     assert r_away >= 0.95 and nrmse_away <= 0.10  # the issue's measure, away from the seat (0.999, 0.06)
+
+    # With each landing on the whole chain (--landing-cutoff-hz 20000, opt-in: README, "Two
+    # models"): the valve's bounces kept (measured r 0.993, NRMSE 0.126).
+    landing = simulate(tmp_path, "realtime", SAMPLE_HZ, "--landing-cutoff-hz", 20000)
+    b_landing = cycles(low_passed(landing["In.2.valve_accel_mps2"], SAMPLE_HZ), t, 1, REVOLUTIONS - 1).mean(axis=0)
+    r_landing, nrmse_landing = agreement(cycle_a, b_landing)
+    print(f"  with the landing base (--landing-cutoff-hz 20000): r {r_landing:.3f}, NRMSE {nrmse_landing:.3f}")
+    assert r_landing >= 0.99 and nrmse_landing < min(0.15, nrmse - 0.03)
 
     # The spectra over the synchronous cycle: its cam harmonics up to the cut-off.
     la, lb = harmonic_levels_db(cycle_a), harmonic_levels_db(per_revolution_b.mean(axis=0))

@@ -34,6 +34,7 @@
 #include "valvetrain_hil/model/engine_parameters.h"
 #include "valvetrain_hil/model/modal_flow.h"
 #include "valvetrain_hil/model/reduced_element.h"
+#include "valvetrain_hil/model/valve_landing.h"
 #include "valvetrain_hil/model/simulation_output.h"
 #include "valvetrain_hil/model/speed_profile.h"
 
@@ -122,6 +123,45 @@ struct RealtimeModelOptions {
   /// reference's 87, 33 um high against 50); with four, 82 mm/s, 51 um, 43 m/s^2 (measured;
   /// make fidelity: README, "Two models"). 0: every flight on the seated base.
   double tappet_flight_steps = 4.0;
+  /// With > 0 (opt-in): each valve's landing on its seat on a landing base of this cut-off
+  /// (its stem's and seat's modes kept, the seat acting through its law: valve_landing.h),
+  /// that element alone sub-stepped inside the step (landing_steps_per_period per period of
+  /// the landing base's highest mode) from just before its touch-down until the seat has held
+  /// its valve for landing_settle_s, or it flies off; 0: the arrival taken as an impact
+  /// (seat_bounces). Measured (README, "Two models"; 20000 is the whole chain, 26 modes to
+  /// 19.5 kHz on the default engine): In.2 alone at 700 r/min, the valve acceleration's NRMSE
+  /// 12.6 % against 17.0 % off, at 29 % more instructions per sample with eight elements at
+  /// 1100 r/min; but Ex.1 there with all eight, 54.9 % against 43.8 % off (its violent closing,
+  /// the tappet off its cam before the valve lands, comes out worse), and with 16000 (24
+  /// modes, to 13.9 kHz) the tappet re-struck its cam at up to 3.9 kN against the reference's
+  /// 1.4 (make fidelity: 900 and 1100 r/min peak forces +45 % and +69 %); with 20000 the peak
+  /// forces within 3 % on 7, 5, 2 of 8 elements at 700, 900, 1100 r/min (7, 7, 6 off). Hence
+  /// off by default.
+  double landing_cutoff_hz = 0.0;
+  /// The valve's acceleration during a landing from its base's modes below this [Hz]
+  /// (ValveLanding::valve_acceleration): half the 20 kHz sample rate of the node and the bench.
+  double landing_output_below_hz = 10000.0;
+  /// The landing's sub-steps per period of its base's highest mode.
+  double landing_steps_per_period = 5.0;
+  /// A landing starts where the valve's gap to its seat is below its closing speed times this
+  /// many steps (1.5: it starts within the step before the touch-down; detected only once the
+  /// valve is through its seat, the contact would start with its stiffness times that
+  /// penetration).
+  double landing_entry_steps = 1.5;
+  /// A landing ends on the seated base once the seat has held the valve for this long [s]
+  /// without letting go (two periods of the stem's and seat's ~10 kHz ringing; its valve then
+  /// rests on the seat, the chain's ringing on with the seated base's modes).
+  double landing_settle_s = 0.2e-3;
+  /// A landing ends on the open base where the valve leaves its seat for a flight (2 v / a
+  /// against its spring's preload) of at least this many steps; the bounces of a landing are
+  /// shorter (0.5 of its arrival speed: ~1.6 steps at 700 r/min) and stay in it.
+  double landing_flight_steps = 3.0;
+  /// A landing ends in flight only where its valve's velocity projected on the open base is
+  /// within this of its own [m/s] (after a bounce into the rocker the stem's and seat's modes
+  /// carried 43 % of it).
+  double landing_leave_speed_m_s = 0.03;
+  /// The longest landing [s]: then the base the seat calls for, whatever the valve does.
+  double landing_max_s = 3e-3;
 };
 
 class RealtimeModel {
@@ -171,6 +211,11 @@ class RealtimeModel {
   bool engaged(std::size_t element) const;
   long steps_taken() const { return steps_; }
   long evaluations() const { return evaluations_; }
+  /// Valve openings the step did not foresee (valve_may_open): their step not taken again in
+  /// halves, the window opened after it.
+  long unforeseen_openings() const { return unforeseen_openings_; }
+  /// Valve landings taken on the landing base (RealtimeModelOptions::landing_cutoff_hz).
+  long landings() const { return landings_; }
 
   /// The variant of the step's vector code this CPU runs: "x86-64-v3" (AVX2 and FMA, chosen at
   /// load time where the CPU has them) or "baseline".
@@ -185,6 +230,8 @@ class RealtimeModel {
     int coordinates = 0;  ///< modal coordinates in all
     /// Largest row sum of the damping between modes (the part integrated explicitly).
     double coupling_damping_1_s = 0.0;
+    std::vector<double> landing_hz;  ///< first element's landing base's modes (empty: no landing base)
+    double landing_substep_s = 0.0;  ///< its longest sub-step
   };
   const Retained& retained() const { return retained_; }
   /// Natural frequencies [Hz] of the whole reduced model linearised as the reference's modal
@@ -215,6 +262,24 @@ class RealtimeModel {
   /// the bounce would be shorter than a step, goes to the seated base; one the seat no longer
   /// holds goes back to the open base (the state projected across).
   void contact_switches(double h);
+  /// The element's landing (ValveLanding): entered from the open base just before its valve
+  /// reaches the seat, sub-stepped over the step that ends at t (evaluate), left for the open
+  /// or the seated base (landing_done); the element's slots in the state held at zero meanwhile.
+  bool lands_within(const Element& el, double h) const;
+  void enter_landing(Element& el);
+  void land(Element& el, double t);
+  int landing_done(const Element& el, double h) const;
+  /// Unless `forced`, only where the base keeps the valve's velocity (landing_leave_speed_m_s);
+  /// returns whether it left.
+  bool leave_landing(Element& el, int base, bool forced);
+  /// A landing whose end was refused (leave_landing) tries again this much later [s]: each try
+  /// is a projection and an evaluation.
+  static constexpr double kLandingRetry_s = 0.1e-3;
+  /// The element's valve acceleration [m/s^2] and velocity [m/s] in its base at time_s().
+  double valve_point_accel(const Element& el) const;
+  double valve_velocity(const Element& el) const;
+  /// The new base's coupling accelerations at the element's state: the next step's first kick.
+  void start_in_base(Element& el, int base);
   /// The quasi-static state at t into x (the shaft/element alternation); returns the last
   /// iteration's largest shaft change (converged: below 1e-9).
   double static_state(double t, std::vector<double>& x);
@@ -289,11 +354,25 @@ class RealtimeModel {
     std::vector<double> x, v, a, shaft_accel;
     Eigen::VectorXd loads;  // Shaft::loads
     std::vector<ElementMotion> elements;
+    std::vector<ValveLanding::State> landing;  // of the elements landing then
     double t = 0.0;
+    // What tells an opening (valve_opened_since_step_start), kept at every step.
+    struct Watched {
+      int base = 0;
+      bool landing = false;
+      double lash_N = 0.0;
+    };
+    std::vector<Watched> watched;
   };
   std::unique_ptr<StepStart> step_start_;
   double fine_until_t_ = -INFINITY;  // half steps until then (advance_to)
   void save_step_start();
+  /// Some element's seat or lash may open within a step of h: its compression or gap reaching
+  /// zero within kOpeningLookahead steps at its present rate.
+  bool valve_may_open(double h) const;
+  static constexpr double kOpeningLookahead = 2.0;
+  long unforeseen_openings_ = 0, landings_ = 0;
+  void watch_contacts();
   /// Some element's rocker met its valve (the lash taken up) or its valve left the seat since
   /// save_step_start().
   bool valve_opened_since_step_start() const;

@@ -54,6 +54,10 @@ struct ReducedElementProjection {
   Eigen::MatrixXd on_eta;         ///< new modes x old modes: Phi'^T M Phi
   Eigen::MatrixXd on_correction;  ///< new modes x 3: -Phi'^T M G_res B
   Eigen::VectorXd constant, on_input_force, on_u_ddot, on_u_dot;  ///< new modes
+  /// The dropped modes' displacement under the damping of their quasi-static velocity,
+  /// -G_res C psi u' (what the old base's contacts carry as res_damping_): without it a
+  /// projection at 0.6 m/s of cam velocity changed the cam force by 234 N (measured).
+  Eigen::VectorXd on_u_dot_displacement;
   double k_input = 0.0, c_input = 0.0;  ///< the closed cam spring's force k u + c u'
 };
 
@@ -209,9 +213,12 @@ class ReducedElement {
   /// the dropped modes' quasi-static share of the input. `inverse_mass` (modes() values, or
   /// null for 1): a mass-scaled Verlet's scaling of each mode's mass (its stiffness in the
   /// kicks, so with_own_stiffness), whose accelerations are then the modal forces times it.
+  /// `first_modes` (>= 0): the lowest modes only, the others' share left out (a modal low-pass:
+  /// below their frequencies a mode's acceleration at the valve, its force less its stiffness'
+  /// pull, nearly cancels).
   double valve_accel_from_coupling(const double* eta, const double* eta_dot, const double* coupling,
                                    bool with_own_stiffness, double u_ddot,
-                                   const double* inverse_mass = nullptr) const;
+                                   const double* inverse_mass = nullptr, int first_modes = -1) const;
   /// The retained modes' share of an impulse on the valve (its lower mass, where the seat acts)
   /// that changes the valve's velocity by delta_v: eta_dot += phi_v delta_v / |phi_v|^2.
   void add_valve_impulse(double* eta_dot, double delta_v_m_s) const;
@@ -256,6 +263,7 @@ class ReducedElement {
   Eigen::MatrixXd g_res_b_;        // G_res B (n x 3)
   Eigen::VectorXd g_res_const_, g_res_input_;  // G_res f_const, G_res e_t (n)
   Eigen::VectorXd g_res_inertia_;  // -G_res M G_res e_t k (n)
+  Eigen::VectorXd g_res_damping_;  // -G_res C psi (n): the dropped modes' displacement per unit u'
   Eigen::Vector3d res_inertia_shaft_;  // at the contacts, per unit of the shaft's u'': matched minus first order
   double valve_input_accel_ = 0.0;  // valve's quasi-static acceleration per unit u
   double k_ct_ = 0, c_ct_ = 0;

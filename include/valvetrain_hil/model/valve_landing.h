@@ -1,0 +1,80 @@
+// A valve's landing on its seat in the real-time model: the element reduced at a higher cut-off
+// (its stem's and seat's modes kept, ~16 kHz) with the seat acting through its law, stepped
+// in sub-steps inside the real-time model's step while the valve lands, and nowhere else.
+//
+// Why: below 4 kHz the chain has no stem or seat mode, so the valve's arrival on its seat can
+// only be an impact with a restitution; its bounces, their timing and the chain's 3-4 kHz
+// ringing after them then come out wrong (measured: the valve's first bounce 45.6 um below
+// 4 kHz, 21.3 um below 16 kHz, the reference's 22.1 um; test_reduced_element). Keeping those
+// modes for a whole run needs steps of ~12 us everywhere (3.1x the steps: README, "Two
+// models"); a landing lasts about a millisecond of each cam revolution, so only the landing
+// element is sub-stepped there, at its own step, and only then.
+//
+// The scheme is the real-time model's matched Verlet (realtime_model.h): each mode's own
+// damping in its exact flow, its stiffness and the coupling (contacts, damping between modes,
+// the input) in kicks, each mode's mass scaled so that its discrete frequency is its own.
+// Nothing is allocated after construction.
+#pragma once
+
+#include "valvetrain_hil/model/reduced_element.h"
+
+namespace valvetrain_hil::model {
+
+class ValveLanding {
+ public:
+  using ModalVector = ReducedElement::ModalVector;
+  using Forces = ReducedElementForces;
+  /// The cam input at one instant (ReducedElement::evaluate's u, u', u'', the shaft's share of u'').
+  struct Input {
+    double u = 0.0, u_dot = 0.0, u_ddot = 0.0, u_ddot_shaft = 0.0;
+  };
+  /// A landing element's state: its modal coordinates in the landing base, the coupling
+  /// accelerations and the forces of its last evaluation.
+  struct State {
+    ModalVector eta, eta_dot, accel;
+    Forces forces;
+  };
+
+  /// @param steps_per_period sub-steps per period of the landing base's highest mode
+  /// @throws std::invalid_argument where more than ReducedElement::kMaxModes modes lie below
+  ///         the cut-off
+  /// @param output_below_hz valve_acceleration() from the modes below it alone
+  ValveLanding(const ValveTrainParameters& p, double cutoff_hz, double steps_per_period, double output_below_hz);
+
+  const ReducedElement& model() const { return model_; }
+  /// The longest sub-step: steps_per_period per period of the highest retained mode, and half
+  /// the explicit damping's limit (h c < 2 for its largest row sum c).
+  double max_substep_s() const { return max_substep_; }
+  /// Sub-steps for a step of h (equal ones).
+  int substeps(double h) const;
+
+  /// The landing from another base's state (eta, eta_dot under `from_forces`), projected across.
+  void start(State& s, const ReducedElementProjection& from_base, int from_modes, const double* eta,
+             const double* eta_dot, const Forces& from_forces, const Input& in) const;
+  /// One sub-step of h, `in` the input at its end.
+  void substep(State& s, double h, const Input& in);
+
+  /// The valve's velocity [m/s] (its lower mass, where the seat acts).
+  double valve_velocity(const State& s, const Input& in) const;
+  /// The valve's acceleration [m/s^2] at the last evaluation, from the modes below
+  /// output_below_hz (sampled, the higher ones' ringing would alias: a 19.5 kHz mode lands at
+  /// 0.5 kHz at a 20 kHz output).
+  double valve_acceleration(const State& s, const Input& in) const;
+
+ private:
+  struct Flows {
+    double h = 0.0;
+    ModalVector xx, xv, vx, vv, half_kick, inverse_mass;
+  };
+  /// The flows over h: two step lengths cached (a step and its half, RealtimeModel::advance_to).
+  const Flows& flows_for(double h);
+
+  ReducedElement model_;
+  ReducedElementProbeSet valve_velocity_;
+  double max_substep_ = 0.0;
+  int output_modes_ = 0;
+  Flows flows_[2];
+  int last_flows_ = 0;
+};
+
+}  // namespace valvetrain_hil::model
