@@ -151,8 +151,8 @@ struct RealtimeModel::ElementMotion {
   ReducedElement::Forces forces;
   // Valve deactivation: `engaged` follows `engage_request` on the base circle (set_engaged).
   bool engaged = true;
-  // The valve's landing (RealtimeModel::enter_landing): its state on the landing base, since
-  // when, since when the seat has held the valve without letting go (NAN: open).
+  // The valve's landing (RealtimeModel::enter_landing; its state in Element::landing_state):
+  // since when, since when the seat has held the valve without letting go (NAN: open).
   bool landing = false;
   double landing_since_t = 0.0, seat_held_since_t = NAN;
   double landing_retry_t = 0.0;  // a landing that could not end tries again from then on
@@ -580,9 +580,11 @@ VT_CLONES [[gnu::flatten]] void RealtimeModel::evaluate(double t, const double* 
     el.u_ddot_shaft = el.base == 0 ? s.motion_accel[j] : 0.0;
     el.u_ddot += el.u_ddot_shaft;
     // The element's evaluation (ReducedElement::evaluate, or coupling with coupling_only) in
-    // its three parts, the contact balances four elements at a time.
-    el.model->balance_inputs(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, el.u_ddot_shaft, el.forces,
-                             balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
+    // its three parts, the contact balances four elements at a time. A landing element's lane
+    // keeps its last inputs, already solved: it converges at once (land() steps it instead).
+    if (!el.landing || quasi_static_)
+      el.model->balance_inputs(x + el.offset, v + el.offset, el.u, el.u_dot, el.u_ddot, el.u_ddot_shaft, el.forces,
+                               balance_state_[static_cast<std::size_t>(j / kLanes)], j % kLanes);
   }
   for (std::size_t b = 0; b < balance_lanes_.size(); ++b)
     solve_contact_balance(balance_lanes_[b], balance_state_[b], ReducedElement::kNewtonTolerance_N,
@@ -727,9 +729,10 @@ double RealtimeModel::valve_velocity(const Element& el) const {
 bool RealtimeModel::lands_within(const Element& el, double h) const {
   // The seat's gap (its compression negated) and how fast it closes, at the step's end.
   const double gap = -el.forces.compression_m[2], closing = el.forces.compression_rate_m_s[2];
-  // On the closing flank only (the cam's input falling): at the opening the valve's ringing
-  // can turn it toward the seat it has just left, without its reaching it.
-  return el.lander && el.base == Element::kOpen && el.u_dot < 0.0 && closing > 0.0 && gap >= 0.0 &&
+  // Not on the opening flank (the lobe rising): there the valve's ringing can turn it toward
+  // the seat it has just left, without its reaching it. (The lobe's own rate: u' carries the
+  // shaft's bending rate too, whose sign on the base circle is the shaft's.)
+  return el.lander && el.base == Element::kOpen && !(el.lift.velocity_m_rad > 0.0) && closing > 0.0 && gap >= 0.0 &&
          gap < options_.landing_entry_steps * h * closing;
 }
 
@@ -747,6 +750,7 @@ void RealtimeModel::enter_landing(Element& el) {
 
 VT_CLONES void RealtimeModel::land(Element& el, double t) {
   const double t0 = el.input_t, span = t - t0;
+  el.forces = el.landing_state.forces;  // (an evaluation at the same time: the landing's forces as they are)
   if (!(span > 0.0)) return;
   ValveLanding& lander = *el.lander;
   const int n = lander.substeps(span);
@@ -804,12 +808,7 @@ bool RealtimeModel::leave_landing(Element& el, int base, bool forced) {
   // rocker, 43 % of it; measured on In.2 at 700 r/min).
   if (!forced && base == Element::kOpen && !(std::abs(valve_velocity(el) - vv) <= options_.landing_leave_speed_m_s)) {
     for (auto* state : {&x_, &v_, &a_}) std::fill(state->begin() + el.offset, state->begin() + el.offset + el.slots, 0.0);
-    if (el.base != Element::kOpen) {
-      el.base = Element::kOpen;
-      el.model = el.bases[Element::kOpen].get();
-      load_base(el);
-    }
-    el.landing = true;
+    el.landing = true;  // (the base is the open one, as while it lands)
     el.forces = ls.forces;
     return false;
   }
@@ -1035,6 +1034,7 @@ VT_CLONES void RealtimeModel::save_step_start() {
   const auto shaft = static_cast<std::ptrdiff_t>(shaft_->y.offset);  // the elements' entries are not read
   std::copy(shaft_accel_.begin() + shaft, shaft_accel_.end(), s.shaft_accel.begin() + shaft);
   s.loads = shaft_->loads;
+  s.landings = landings_;
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     s.elements[i] = elements_[i];
     if (elements_[i].landing) s.landing[i] = elements_[i].landing_state;
@@ -1084,6 +1084,7 @@ void RealtimeModel::restore_step_start() {
   const auto shaft = static_cast<std::ptrdiff_t>(shaft_->y.offset);
   std::copy(s.shaft_accel.begin() + shaft, s.shaft_accel.end(), shaft_accel_.begin() + shaft);
   shaft_->loads = s.loads;
+  landings_ = s.landings;
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     Element& el = elements_[i];
     const bool rebase = el.base != s.elements[i].base;
@@ -1245,8 +1246,9 @@ VT_CLONES void RealtimeModel::output(Sample& out) {
     // 10-16 kHz ringing lands at 4-10 kHz at a 20 kHz output, above the cut-off. (Its mean
     // over the sample instead, the valve's change of velocity, is half a sample late: on In.2
     // at 700 r/min NRMSE 21 % against 11.5 %, measured.)
-    o.valve_accel_mps2 = el.landing ? el.lander->valve_acceleration(el.landing_state, el.landing_input())
-                                    : valve_point_accel(el) + el.seat_impulse_m_s / interval;
+    o.valve_accel_mps2 = (el.landing ? el.lander->valve_acceleration(el.landing_state, el.landing_input())
+                                     : valve_point_accel(el)) +
+                         el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
     if (!element_details(i)) continue;
     double probe[Element::kProbes];

@@ -269,8 +269,9 @@ class RealtimeModel {
   void enter_landing(Element& el);
   void land(Element& el, double t);
   int landing_done(const Element& el, double h) const;
-  /// Unless `forced`, only where the base keeps the valve's velocity (landing_leave_speed_m_s);
-  /// returns whether it left.
+  /// To the open base, unless `forced`, only where it keeps the valve's velocity
+  /// (landing_leave_speed_m_s); returns whether it left. (The projection's change of the
+  /// valve's velocity is not reported as a seat impulse: it is the dropped ringing, no impact.)
   bool leave_landing(Element& el, int base, bool forced);
   /// A landing whose end was refused (leave_landing) tries again this much later [s]: each try
   /// is a projection and an evaluation.
@@ -355,6 +356,7 @@ class RealtimeModel {
     Eigen::VectorXd loads;  // Shaft::loads
     std::vector<ElementMotion> elements;
     std::vector<ValveLanding::State> landing;  // of the elements landing then
+    long landings = 0;
     double t = 0.0;
     // What tells an opening (valve_opened_since_step_start), kept at every step.
     struct Watched {

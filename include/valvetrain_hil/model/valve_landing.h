@@ -66,7 +66,8 @@ class ValveLanding {
     double h = 0.0;
     ModalVector xx, xv, vx, vv, half_kick, inverse_mass;
   };
-  /// The flows over h: two step lengths cached (a step and its half, RealtimeModel::advance_to).
+  /// The flows over h: two sub-step lengths cached (those of a step and of its half,
+  /// RealtimeModel::advance_to).
   const Flows& flows_for(double h);
 
   ReducedElement model_;
