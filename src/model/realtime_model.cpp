@@ -635,11 +635,9 @@ void RealtimeModel::load_base(Element& el) {
 
 RealtimeModel::FlowCoefficients RealtimeModel::flow_of(double omega2, double damping, double h, bool support) const {
   // The shaft's support modes unscaled: RealtimeModelOptions::shaft_support_factor.
-  const double mu = options_.scheme == RealtimeScheme::MatchedVerlet && !support
-                        ? ModalFlow::matched_verlet_mass(std::sqrt(omega2), h)
-                        : 1.0;
-  const ModalFlow f = ModalFlow::of(stiffness_in_kicks_ ? 0.0 : omega2, damping / mu, h);
-  return {f.xx, f.xv, f.vx, f.vv, 0.5 * h * f.kick / mu, 1.0 / mu};
+  const auto k = ModalFlow::kicked(omega2, damping, h, options_.scheme == RealtimeScheme::MatchedVerlet && !support,
+                                   stiffness_in_kicks_);
+  return {k.flow.xx, k.flow.xv, k.flow.vx, k.flow.vv, k.half_kick, k.inverse_mass};
 }
 
 const RealtimeModel::Flows& RealtimeModel::flows_for(double h) {
@@ -750,8 +748,10 @@ void RealtimeModel::enter_landing(Element& el) {
 
 VT_CLONES void RealtimeModel::land(Element& el, double t) {
   const double t0 = el.input_t, span = t - t0;
-  el.forces = el.landing_state.forces;  // (an evaluation at the same time: the landing's forces as they are)
-  if (!(span > 0.0)) return;
+  if (!(span > 0.0)) {  // an evaluation at the same time: the landing's forces as they are
+    el.forces = el.landing_state.forces;
+    return;
+  }
   ValveLanding& lander = *el.lander;
   const int n = lander.substeps(span);
   const double hs = span / n;

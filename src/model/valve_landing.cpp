@@ -33,16 +33,14 @@ const ValveLanding::Flows& ValveLanding::flows_for(double h) {
   f.h = h;
   const auto& omega2 = model_.modal_stiffness();
   const ModalVector damping = model_.modal_damping_diagonal();
-  for (int i = 0; i < model_.modes(); ++i) {
-    // The stiffness is in the kicks: the flow carries the damping alone, on the scaled mass.
-    const double mu = ModalFlow::matched_verlet_mass(std::sqrt(omega2[i]), h);
-    const ModalFlow flow = ModalFlow::of(0.0, damping[i] / mu, h);
-    f.xx[i] = flow.xx;
-    f.xv[i] = flow.xv;
-    f.vx[i] = flow.vx;
-    f.vv[i] = flow.vv;
-    f.half_kick[i] = 0.5 * h * flow.kick / mu;
-    f.inverse_mass[i] = 1.0 / mu;
+  for (int i = 0; i < model_.modes(); ++i) {  // the matched scheme, the stiffness in the kicks
+    const auto k = ModalFlow::kicked(omega2[i], damping[i], h, true, true);
+    f.xx[i] = k.flow.xx;
+    f.xv[i] = k.flow.xv;
+    f.vx[i] = k.flow.vx;
+    f.vv[i] = k.flow.vv;
+    f.half_kick[i] = k.half_kick;
+    f.inverse_mass[i] = k.inverse_mass;
   }
   return f;
 }

@@ -59,11 +59,28 @@ struct ModalFlow {
     const double r = theta / std::sin(theta);
     return r * r;
   }
+  /// A coordinate's step in the real-time model's kicked schemes: its flow over h (its damping
+  /// alone where its stiffness is in the kicks), the half kick h/2 psi / mu and 1 / mu, with
+  /// mu = matched_verlet_mass where the mass is matched (else 1).
+  struct Kicked;
+  static Kicked kicked(double omega2, double damping, double h, bool matched_mass, bool stiffness_in_kicks);
   void apply(double& x, double& v) const {
     const double x0 = x;
     x = xx * x0 + xv * v;
     v = vx * x0 + vv * v;
   }
 };
+
+struct ModalFlow::Kicked {
+  ModalFlow flow;
+  double half_kick = 0.0, inverse_mass = 1.0;
+};
+
+inline ModalFlow::Kicked ModalFlow::kicked(double omega2, double damping, double h, bool matched_mass,
+                                           bool stiffness_in_kicks) {
+  const double mu = matched_mass ? matched_verlet_mass(std::sqrt(omega2), h) : 1.0;
+  const ModalFlow f = of(stiffness_in_kicks ? 0.0 : omega2, damping / mu, h);
+  return {f, 0.5 * h * f.kick / mu, 1.0 / mu};
+}
 
 }  // namespace valvetrain_hil::model
