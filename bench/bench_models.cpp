@@ -85,8 +85,11 @@ nlohmann::json to_json(const Measured& m) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--callgrind-loop") {  // make bench runs this under callgrind
     const auto engine = config::load_engine_file(argc > 2 ? argv[2] : "config/engine_4cyl_diesel.yaml").engine;
+    model::RealtimeModelOptions options;  // argv[4]: the landing base's cut-off (default none)
+    if (argc > 4) options.landing_cutoff_hz = std::atof(argv[4]);
     auto sim = runtime::make_simulation(runtime::ModelKind::Realtime, engine, engine.active_elements,
-                                        model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0), solver::Settings());
+                                        model::SpeedProfile::constant(1100.0 * M_PI / 30.0, 0.0), solver::Settings(),
+                                        options);
     callgrind_sample_loop(*sim, argc > 3 ? std::atoi(argv[3]) : 1000);
     return 0;
   }

@@ -269,6 +269,55 @@ TEST(RealtimeModel, HalfStepsAfterAValveOpensHoldTheOpeningImpactAtOneStepPerSam
   EXPECT_LT(windowed_steps, 11 * samples / 10);  // measured 1.008 steps per sample (In.2 alone)
 }
 
+TEST(RealtimeModel, EachSamplesValveAccelerationIsTheValvesMeanAccelerationAroundIt) {
+  // A sample's valve acceleration is the valve's mean acceleration over the step either side
+  // of it (half a step back, half ahead: what the reference's samples read once low-passed),
+  // so over the valve's landing the samples add up to its change of velocity, seat impacts
+  // included. Point samples of the landing base's acceleration did not: its seat pulses last
+  // 30-50 us, and a 20 kHz sample caught or missed their crests (the first impact's low-passed
+  // peak 5.3-18 kN-equivalent against the reference's 17 from one revolution to the next).
+  const auto e = engine();
+  const double omega = 700 * M_PI / 30, rate = 20000, h = 1 / rate, period = 2 * M_PI / omega;
+  for (const double landing_hz : {0.0, 20000.0}) {
+    RealtimeModelOptions o;
+    o.landing_cutoff_hz = landing_hz;
+    auto sim = runtime::make_simulation(runtime::ModelKind::Realtime, e, {"In.2"}, SpeedProfile::constant(omega, 0.0),
+                                        solver::Settings(), o);
+    std::vector<Sample> out;
+    Sample s;
+    const int n = static_cast<int>(std::lround(1.75 * period * rate));
+    for (int k = 1; k <= n; ++k) {
+      sim->sample_at(k / rate, s);
+      out.push_back(s);
+    }
+    // The closing in the second revolution: from 1 ms before the valve reaches its seat to 4
+    // ms after (its bounces over, the valve at rest on its seat).
+    const auto first = static_cast<std::size_t>(std::lround(period * rate));
+    std::size_t top = first;
+    for (std::size_t k = first; k < out.size(); ++k)
+      if (out[k].elements[0].valve_disp_m > out[top].elements[0].valve_disp_m) top = k;
+    std::size_t seat = top;
+    while (seat < out.size() && out[seat].elements[0].valve_disp_m > 2e-6) ++seat;
+    ASSERT_LT(seat + 80, out.size()) << "the valve did not reach its seat";
+    const std::size_t a = seat - 20, b = seat + 80;
+    const ElementSample &ea = out[a].elements[0], &eb = out[b].elements[0];
+    double sum = 0.0, largest = 0.0;
+    for (std::size_t k = a + 1; k <= b; ++k) {
+      sum += out[k].elements[0].valve_accel_mps2 * h;
+      largest = std::max(largest, std::abs(out[k].elements[0].valve_accel_mps2));
+    }
+    // The windows reach half a step beyond the ends, where the valve's acceleration is smooth.
+    const double change = eb.valve_vel_m_s - ea.valve_vel_m_s + 0.5 * h * (eb.valve_accel_mps2 - ea.valve_accel_mps2);
+    std::printf("In.2 at 700 r/min%s: the valve's velocity %.4f -> %.4f m/s over its landing, its accelerations "
+                "(largest %.0f m/s^2) sum to %.4f m/s (%+.2f %%)\n", landing_hz > 0 ? " on the landing base" : "",
+                ea.valve_vel_m_s, eb.valve_vel_m_s, largest, sum, 100 * (sum / change - 1));
+    EXPECT_LT(ea.valve_vel_m_s, -0.3);  // closing (measured -0.6 m/s)
+    EXPECT_LT(std::abs(eb.valve_vel_m_s), 0.02);
+    EXPECT_GT(largest, 5000.0);  // the seat's impact is in the samples
+    EXPECT_NEAR(sum, change, 0.02 * std::abs(change));
+  }
+}
+
 TEST(RealtimeModel, AStepAllocatesNothing) {
   if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   RealtimeModel m(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30));

@@ -12,7 +12,7 @@
 namespace valvetrain_hil::model::kernels {
 
 namespace {
-constexpr int kFixedUpTo = 24;
+constexpr int kFixedUpTo = 26;
 
 template <int M>
 VT_INLINE void projections(const double* b, int m_dyn, const double* x, const double* v, double* dx, double* dv) {

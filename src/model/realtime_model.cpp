@@ -159,11 +159,16 @@ struct RealtimeModel::ElementMotion {
   // The cam input at the last evaluation (u, u', u'') and its time: where a landing's
   // sub-steps start.
   double input_t = 0.0, input[3] = {0.0, 0.0, 0.0};
+  // The valve's velocity change over the second half of the last step, up to its end before
+  // any switch there: the back half of the sample's centred window (output()). NaN where
+  // nothing switched and the element did not land: the end's acceleration serves.
+  double valve_back_half_m_s = NAN;
 };
 
 struct RealtimeModel::Element : ElementMotion {
   ValveLanding::Input landing_input() const { return {u, u_dot, u_ddot, u_ddot_shaft}; }
   ValveLanding::State landing_state;  // while landing (not in ElementMotion: StepStart copies it only then)
+  ValveLanding::State landing_ahead;  // output()'s look half a step ahead (work space)
   // The last evaluation's input and lubrication, for the film update and the outputs (every
   // evaluation sets them anew before reading them, so a step taken again needs no copy of
   // them; only the quasi-static start reads lub.film_dh_m across evaluations, and it takes no
@@ -716,6 +721,21 @@ double RealtimeModel::valve_point_accel(const Element& el) const {
                                              stiffness_in_kicks_, el.u_ddot, inverse_mass);
 }
 
+double RealtimeModel::centred_valve_accel(Element& el) {
+  const double h = last_step_;
+  if (!el.landing) {
+    const double a = valve_point_accel(el);
+    if (std::isnan(el.valve_back_half_m_s) || !(h > 0.0)) return a;
+    return el.valve_back_half_m_s / h + 0.5 * a;
+  }
+  const ValveLanding::Input in = el.landing_input();
+  ValveLanding& lander = *el.lander;
+  if (std::isnan(el.valve_back_half_m_s) || !(h > 0.0)) return lander.valve_acceleration(el.landing_state, in);
+  const double ahead =
+      lander.valve_velocity_ahead(el.landing_state, 0.5 * h, in, el.landing_ahead) - lander.valve_velocity(el.landing_state, in);
+  return (el.valve_back_half_m_s + ahead) / h;
+}
+
 double RealtimeModel::valve_velocity(const Element& el) const {
   if (el.landing) return el.lander->valve_velocity(el.landing_state, el.landing_input());
   double probe[Element::kProbes];
@@ -756,6 +776,11 @@ VT_CLONES void RealtimeModel::land(Element& el, double t) {
   const int n = lander.substeps(span);
   const double hs = span / n;
   const double u0 = el.input[0], v0 = el.input[1] * span, u1 = el.u, v1 = el.u_dot * span;
+  // The valve's velocity at the step's middle (between the sub-steps around it), for the
+  // back half of the sample's centred window (output()).
+  const int before_middle = n / 2;
+  double v_before_middle = before_middle == 0 ? lander.valve_velocity(el.landing_state, el.landing_input()) : 0.0;
+  double v_middle = NAN;
   for (int k = 1; k <= n; ++k) {
     ValveLanding::Input in = el.landing_input();
     const double tk = k == n ? t : t0 + k * hs;
@@ -768,12 +793,23 @@ VT_CLONES void RealtimeModel::land(Element& el, double t) {
       in.u_ddot = el.input[2] + r * (el.u_ddot - el.input[2]);
     }
     lander.substep(el.landing_state, hs, in);
+    if (k == before_middle) v_before_middle = lander.valve_velocity(el.landing_state, in);
+    if (k == before_middle + 1) {
+      const double past = 0.5 * n - before_middle;  // of a sub-step: 0 (n even) or 1/2
+      v_middle = v_before_middle + past * (lander.valve_velocity(el.landing_state, in) - v_before_middle);
+    }
     if (!(el.landing_state.forces.contact_N[2] > 0.0))
       el.seat_held_since_t = NAN;
     else if (std::isnan(el.seat_held_since_t))
       el.seat_held_since_t = tk;
   }
   el.forces = el.landing_state.forces;
+  if (n % 2 == 0) v_middle = v_before_middle;
+  el.valve_back_half_m_s = lander.valve_velocity(el.landing_state, el.landing_input()) - v_middle;
+}
+
+void RealtimeModel::keep_back_half(Element& el, double h) const {
+  if (std::isnan(el.valve_back_half_m_s)) el.valve_back_half_m_s = 0.5 * h * valve_point_accel(el);
 }
 
 int RealtimeModel::landing_done(const Element& el, double h) const {
@@ -852,6 +888,7 @@ void RealtimeModel::contact_switches(double h) {
       continue;
     }
     if (lands_within(el, h)) {
+      keep_back_half(el, h);
       enter_landing(el);
       continue;
     }
@@ -867,6 +904,7 @@ void RealtimeModel::contact_switches(double h) {
       // least a step long) gives the velocity back: the valve leaves the seat again. Slower
       // arrivals are plastic, the valve stays on its seat (the seated base).
       if (2.0 * el.seat_restitution * arrival / el.seat_deceleration_m_s2 >= h) {
+        keep_back_half(el, h);
         const double change = (1.0 + el.seat_restitution) * arrival;
         el.model->add_valve_impulse(v_.data() + off, change);
         el.seat_impulse_m_s += change;
@@ -875,6 +913,7 @@ void RealtimeModel::contact_switches(double h) {
         continue;
       }
     }
+    keep_back_half(el, h);
     set_base(el, base, true);
   }
 }
@@ -917,6 +956,8 @@ VT_CLONES bool RealtimeModel::step(double h) {
   kernels::kick_and_flow(n_, f.xx.data(), f.xv.data(), f.vx.data(), f.vv.data(), f.half_kick.data(),
                          a_.data(), x_.data(), v_.data(), v_pred_.data());
   t_ += h;
+  last_step_ = h;
+  for (auto& el : elements_) el.valve_back_half_m_s = NAN;
   evaluate(t_, x_.data(), v_pred_.data(), a_.data(), true);
   if (options_.shaft_inertia_at_cams) store_shaft_accelerations(v_pred_.data());
   const double check = kernels::closing_kick(n_, f.half_kick.data(), a_.data(), v_.data());
@@ -1246,9 +1287,7 @@ VT_CLONES void RealtimeModel::output(Sample& out) {
     // 10-16 kHz ringing lands at 4-10 kHz at a 20 kHz output, above the cut-off. (Its mean
     // over the sample instead, the valve's change of velocity, is half a sample late: on In.2
     // at 700 r/min NRMSE 21 % against 11.5 %, measured.)
-    o.valve_accel_mps2 = (el.landing ? el.lander->valve_acceleration(el.landing_state, el.landing_input())
-                                     : valve_point_accel(el)) +
-                         el.seat_impulse_m_s / interval;
+    o.valve_accel_mps2 = centred_valve_accel(el) + el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
     if (!element_details(i)) continue;
     double probe[Element::kProbes];

@@ -81,4 +81,19 @@ double ValveLanding::valve_acceleration(const State& s, const Input& in) const {
                                           inverse_mass, output_modes_);
 }
 
+double ValveLanding::valve_velocity_ahead(const State& s, double ahead, const Input& in, State& scratch) {
+  scratch = s;
+  const int n = substeps(ahead);
+  const double hs = ahead / n;
+  Input at = in;
+  for (int k = 1; k <= n; ++k) {
+    // Over half a step the lift and the shaft's motion at the cam are smooth: their parabola.
+    const double tau = k * hs;
+    at.u = in.u + tau * (in.u_dot + 0.5 * tau * in.u_ddot);
+    at.u_dot = in.u_dot + tau * in.u_ddot;
+    substep(scratch, hs, at);
+  }
+  return valve_velocity(scratch, at);
+}
+
 }  // namespace valvetrain_hil::model

@@ -10,23 +10,26 @@ as the samples fall on the cycle (at 700 r/min they repeat every seven revolutio
 kHz samples the reference agreed with its own previous revolution only to r 0.78, NRMSE 0.63,
 which earlier sessions took for the reference not repeating itself; low-passed before it is
 sampled it repeats to r 0.99999, NRMSE 0.004 (asserted). The real-time model's output is its
-own steps (50 us), its modes below 5 kHz and its seat impacts as each sample's mean.
+own steps (50 us), its modes below 5 kHz and its seat impacts, each sample the valve's mean
+acceleration over the step either side of it (test_realtime_model: EachSamplesValveAccelerationIsTheValvesMeanAccelerationAroundIt).
 
-Measured: over the synchronous cycle r 0.986 (the issue's 0.95 met, asserted), NRMSE 0.171 (the
-issue's 10 % not met, held); the last revolution alone r 0.959, NRMSE 0.295 (the real-time
-model's seat events move by how its steps fall on them: its revolutions against the
-reference's cycle NRMSE 0.17-0.29); against the 20 kHz point samples r 0.89, NRMSE 0.46.
-Most of what is left is the valve's closing (the residual's energy: 90 % from 0.5 ms before the
+Measured: over the synchronous cycle r 0.988 (the issue's 0.95 met, asserted), NRMSE 0.158 (the
+issue's 10 % not met, held; 0.171 when a sample took the acceleration after a base switch
+rather than the mean either side of it); the last revolution alone r 0.965, NRMSE 0.274 (the
+real-time model's seat events move by how its steps fall on them: its revolutions against the
+reference's cycle NRMSE 0.16-0.27); against the 20 kHz point samples r 0.90, NRMSE 0.45.
+Most of what is left is the valve's closing (the residual's energy: 89 % from 0.5 ms before the
 reference's valve reaches its seat to 2 ms after, 191.3-201.8 deg; 4 % at the opening; printed):
 the valve's landing at 193.3 deg and its bounces, the real-time model's first bounce 39 um high
 against the reference's 31, its last landing at 195.7 deg against 196.6).
 Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, asserted).
 With the opt-in landing base (--landing-cutoff-hz 20000: the valve lands on the whole chain,
-sub-stepped; README, "The landing base") r 0.993, NRMSE 0.126 (asserted below 0.15 and 3 points
-below the default's).
-Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.46 dB, asserted)
-and at 293 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 252 of 256
-(asserted), 3-4 kHz at 41 of 82, median +1.2 dB (held)."""
+sub-stepped; README, "The landing base") r 0.997, NRMSE 0.080: the issue's measure, asserted
+(0.126 when its samples were point samples of its modes below 10 kHz: its 30-50 us seat pulses
+caught or missed by the 20 kHz samples).
+Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.48 dB, asserted)
+and at 302 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 256 of 256
+(asserted), 3-4 kHz at 46 of 82, median +1.3 dB (held); with the landing base 307 of 338."""
 import sys
 
 import numpy as np
@@ -103,9 +106,9 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
           f"{min(each):.3f}-{max(each):.3f}")
     print(f"  the last revolution alone: r {r_last:.3f}, NRMSE {nrmse_last:.3f} (against the reference's 20 kHz "
           f"point samples: r {r_point_last:.3f}, NRMSE {nrmse_point_last:.3f})")
-    assert r >= 0.95  # the issue's correlation over the synchronous cycle (measured 0.986)
-    # Held: the issue's 10 % is not met (measured 0.171; the last revolution alone r 0.959, NRMSE 0.295).
-    assert nrmse < 0.22 and r_last > 0.93 and nrmse_last < 0.35
+    assert r >= 0.95  # the issue's correlation over the synchronous cycle (measured 0.988)
+    # Held: the issue's 10 % is not met (measured 0.158; the last revolution alone r 0.965, NRMSE 0.274).
+    assert nrmse < 0.19 and r_last > 0.94 and nrmse_last < 0.33
 
     # Away from the reference's seat events (its valve leaving and reaching the seat).
     tl = t[last]
@@ -121,12 +124,15 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
     assert r_away >= 0.95 and nrmse_away <= 0.10  # the issue's measure, away from the seat (0.999, 0.06)
 
     # With each landing on the whole chain (--landing-cutoff-hz 20000, opt-in: README, "Two
-    # models"): the valve's bounces kept (measured r 0.993, NRMSE 0.126).
+    # models"): the valve's bounces kept, the issue's measure met (measured r 0.997, NRMSE 0.080).
     landing = simulate(tmp_path, "realtime", SAMPLE_HZ, "--landing-cutoff-hz", 20000)
     b_landing = cycles(low_passed(landing["In.2.valve_accel_mps2"], SAMPLE_HZ), t, 1, REVOLUTIONS - 1).mean(axis=0)
     r_landing, nrmse_landing = agreement(cycle_a, b_landing)
-    print(f"  with the landing base (--landing-cutoff-hz 20000): r {r_landing:.3f}, NRMSE {nrmse_landing:.3f}")
-    assert r_landing >= 0.99 and nrmse_landing < min(0.15, nrmse - 0.03)
+    la, lb = harmonic_levels_db(cycle_a), harmonic_levels_db(b_landing)
+    counted = la > la.max() - 40
+    print(f"  with the landing base (--landing-cutoff-hz 20000): r {r_landing:.3f}, NRMSE {nrmse_landing:.3f}; cam "
+          f"harmonics within 2 dB {np.sum(counted & (np.abs(lb - la) <= 2))} of {counted.sum()}")
+    assert r_landing >= 0.95 and nrmse_landing <= 0.10  # the issue's measure
 
     # The spectra over the synchronous cycle: its cam harmonics up to the cut-off.
     la, lb = harmonic_levels_db(cycle_a), harmonic_levels_db(per_revolution_b.mean(axis=0))
@@ -146,7 +152,7 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
     assert abs(lb[peak] - la[peak]) <= 2.0  # the issue's 2 dB at the valve-train mode
     below_3k = counted & (harmonic_hz < 3000)
     assert np.sum(within & below_3k) >= 0.95 * below_3k.sum()  # the issue's 2 dB to 3 kHz, all but a few
-    assert within.sum() >= 0.8 * counted.sum()  # all bands (measured 293 of 338): held
+    assert within.sum() >= 0.85 * counted.sum()  # all bands (measured 302 of 338): held
 
     # Where in the cycle the residual lies (the windows from the reference's own valve lift), and
     # the comparison drawn as make fidelity draws it.

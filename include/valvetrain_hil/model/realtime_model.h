@@ -267,6 +267,13 @@ class RealtimeModel {
   /// or the seated base (landing_done); the element's slots in the state held at zero meanwhile.
   bool lands_within(const Element& el, double h) const;
   void enter_landing(Element& el);
+  // The valve's acceleration at a sample: its mean over the last step's second half and the
+  // next step's first (what the reference's samples read once low-passed at the cut-off; see
+  // output()).
+  double centred_valve_accel(Element& el);
+  // Where a switch at the step's end changes the valve's acceleration: the back half from the
+  // acceleration before it.
+  void keep_back_half(Element& el, double h) const;
   void land(Element& el, double t);
   int landing_done(const Element& el, double h) const;
   /// To the open base, unless `forced`, only where it keeps the valve's velocity
@@ -341,6 +348,7 @@ class RealtimeModel {
   LubricantParameters lubricant_;
   double oil_temperature_K_ = 0.0;
   double t_ = 0.0, step_ = 0.0;
+  double last_step_ = 0.0;  // the last step's length
   long steps_ = 0, evaluations_ = 0;
   bool prescribed_drive_ = true;
   DriveEnd drive_;

@@ -60,6 +60,10 @@ class ValveLanding {
   /// output_below_hz (sampled, the higher ones' ringing would alias: a 19.5 kHz mode lands at
   /// 0.5 kHz at a 20 kHz output).
   double valve_acceleration(const State& s, const Input& in) const;
+  /// The valve's velocity [m/s] `ahead` seconds on from s, in sub-steps on `scratch` (s left
+  /// as it is), the input on the parabola of its value, rate and acceleration in `in`: the
+  /// second half of a sample's centred window (RealtimeModel::output).
+  double valve_velocity_ahead(const State& s, double ahead, const Input& in, State& scratch);
 
  private:
   struct Flows {
