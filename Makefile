@@ -114,16 +114,27 @@ study: build
 	@/usr/bin/python3 scripts/design_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/design_study
 
 # The real-time model's peaks against the reference's over FIDELITY_REVOLUTIONS cam revolutions
-# with their standard errors, eight elements at 700, 900 and 1100 r/min (about ten minutes, the
+# with their standard errors, eight elements at 700, 900 and 1100 r/min (about twenty minutes, the
 # reference runs), into docs/fidelity (commit it); FIDELITY_ARGS='--reuse-reference' keeps the
 # reference runs of an earlier call when the reference model is unchanged. Then the valve
-# acceleration's synchronous cycle, In.2 at 700 r/min (docs/fidelity/valve_acceleration.png).
+# acceleration's synchronous cycle, In.2 at 700 r/min (docs/fidelity/valve_acceleration.png), and
+# over issue 4's matrix (three speeds, In.2 alone and all eight), with and without the landing
+# base (docs/fidelity/valve_acceleration_matrix*.md; their reference runs kept the same way), and
+# the peaks with the landing base (docs/fidelity/landing_base, from the same reference runs).
 FIDELITY_REVOLUTIONS ?= 12
 fidelity: build
 	@$(SETUP) && .venv/bin/python scripts/fidelity_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/fidelity \
 	  --revolutions $(FIDELITY_REVOLUTIONS) --work $(BUILD)/fidelity_runs $(FIDELITY_ARGS)
+	@.venv/bin/python scripts/fidelity_study.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml docs/fidelity/landing_base \
+	  --revolutions $(FIDELITY_REVOLUTIONS) --work $(BUILD)/fidelity_runs --reuse-reference \
+	  --realtime-args "--landing-cutoff-hz 20000"
 	@.venv/bin/python scripts/valve_acceleration_cycle.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml \
 	  docs/fidelity/valve_acceleration.png --work $(BUILD)/fidelity_runs/valve_acceleration
+	@.venv/bin/python scripts/valve_acceleration_matrix.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml \
+	  docs/fidelity/valve_acceleration_matrix.md --work $(BUILD)/fidelity_runs/matrix $(filter --reuse-reference,$(FIDELITY_ARGS))
+	@.venv/bin/python scripts/valve_acceleration_matrix.py $(VALVETRAIN) config/engine_4cyl_diesel.yaml \
+	  docs/fidelity/valve_acceleration_matrix_landing.md --work $(BUILD)/fidelity_runs/matrix --reuse-reference \
+	  --realtime-args "--landing-cutoff-hz 20000"
 
 bench: build
 	@cmake --build $(BUILD) --target bench_reference bench_reduced_element bench_models bench_cutoff bench_rt_node bench_compare -j$(JOBS) -- --no-print-directory

@@ -318,6 +318,49 @@ TEST(RealtimeModel, EachSamplesValveAccelerationIsTheValvesMeanAccelerationAroun
   }
 }
 
+TEST(RealtimeModel, OnTheLandingBaseTheTappetLeavesThePushrodAsTheReferencesDoes) {
+  // After a hard landing the valve's bounce throws the rocker and the pushrod back off the
+  // tappet: in the reference the tappet-pushrod contact opens and the tappet stays near its
+  // cam. The real-time model's bases hold the pushrod's end contacts closed (their modes have
+  // the springs); on the landing base they act as the reference's laws
+  // (RealtimeModelOptions::landing_pushrod_contacts). Measured on the hardest landing, In.2's
+  // with every element at 1100 r/min (it closes at 2.3 m/s): the tappet's flight above its cam
+  // after the landing (its displacement minus the lift, the largest from 0.2 to 0.9 ms after
+  // the valve reaches its seat). A single landing there is sensitive: rounding-level changes
+  // of the landing's sub-step flows moved the flight between 13.2 and 21.6 um (held closed
+  // 72.2-77.2), hence the wide tolerance. Elsewhere the landings are gentler and the laws
+  // change little (the other elements' flights 2-26 um with them, 1-23 held, reference -7-17).
+  const auto e = engine();
+  const std::vector<std::string> all = e.active_elements;
+  const auto in2 = static_cast<std::size_t>(std::find(all.begin(), all.end(), "In.2") - all.begin());
+  ASSERT_LT(in2, all.size()) << "no element In.2 in the default engine";
+  const auto flight = [&](const std::vector<Sample>& run, std::size_t seat) {
+    double most = -1.0;
+    for (std::size_t k = seat + 4; k <= seat + 18 && k < run.size(); ++k)  // 0.2-0.9 ms at 20 kHz
+      most = std::max(most, run[k].elements[in2].tappet_disp_m - run[k].elements[in2].lift_kin_m);
+    return most;
+  };
+  const double rpm = 1100;
+  const auto ref = last_revolution(runtime::ModelKind::Reference, e, all, rpm, 2);
+  std::size_t top = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k)
+    if (ref[k].elements[in2].valve_disp_m > ref[top].elements[in2].valve_disp_m) top = k;
+  std::size_t seat = top;
+  while (seat < ref.size() && ref[seat].elements[in2].valve_disp_m > 2e-6) ++seat;
+  ASSERT_LT(seat + 18, ref.size()) << "the reference's valve did not land";
+  RealtimeModelOptions unilateral, held;
+  unilateral.landing_cutoff_hz = held.landing_cutoff_hz = 20000.0;
+  held.landing_pushrod_contacts = false;
+  const double f_ref = flight(ref, seat);
+  const double f_uni = flight(last_revolution(runtime::ModelKind::Realtime, e, all, rpm, 2, unilateral), seat);
+  const double f_held = flight(last_revolution(runtime::ModelKind::Realtime, e, all, rpm, 2, held), seat);
+  std::printf("In.2 with every element at %.0f r/min, the tappet's flight after its valve lands: reference %.1f um, "
+              "landing base %.1f um (the pushrod's contacts held closed: %.1f um)\n", rpm, 1e6 * f_ref, 1e6 * f_uni,
+              1e6 * f_held);
+  EXPECT_NEAR(f_uni, f_ref, 15e-6);  // measured 15.0 against 13.2 um
+  EXPECT_GT(f_held - f_ref, 40e-6);  // measured 77.2: what the laws are for
+}
+
 TEST(RealtimeModel, AStepAllocatesNothing) {
   if (!VT_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc: nothing to count";
   RealtimeModel m(engine(), engine().active_elements, SpeedProfile::constant(1100 * M_PI / 30));

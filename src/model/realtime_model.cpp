@@ -352,7 +352,7 @@ RealtimeModel::RealtimeModel(const EngineParameters& e, const std::vector<std::s
         if (to != from) el.projection[from][to] = el.bases[from]->projection_to(*el.bases[to]);
     if (options_.landing_cutoff_hz > 0.0) {
       el.lander = std::make_unique<ValveLanding>(p, options_.landing_cutoff_hz, options_.landing_steps_per_period,
-                                                 options_.landing_output_below_hz);
+                                                 options_.landing_output_below_hz, options_.landing_pushrod_contacts);
       const ReducedElement& lm = el.lander->model();
       el.to_landing = el.bases[Element::kOpen]->projection_to(lm);
       for (int b = 0; b < Element::kBases; ++b) el.from_landing[b] = lm.projection_to(*el.bases[b]);
@@ -779,7 +779,8 @@ VT_CLONES void RealtimeModel::land(Element& el, double t) {
   // The valve's velocity at the step's middle (between the sub-steps around it), for the
   // back half of the sample's centred window (output()).
   const int before_middle = n / 2;
-  double v_before_middle = before_middle == 0 ? lander.valve_velocity(el.landing_state, el.landing_input()) : 0.0;
+  const ValveLanding::Input at_start{el.input[0], el.input[1], el.input[2], el.u_ddot_shaft};
+  double v_before_middle = before_middle == 0 ? lander.valve_velocity(el.landing_state, at_start) : 0.0;
   double v_middle = NAN;
   for (int k = 1; k <= n; ++k) {
     ValveLanding::Input in = el.landing_input();
@@ -804,7 +805,6 @@ VT_CLONES void RealtimeModel::land(Element& el, double t) {
       el.seat_held_since_t = tk;
   }
   el.forces = el.landing_state.forces;
-  if (n % 2 == 0) v_middle = v_before_middle;
   el.valve_back_half_m_s = lander.valve_velocity(el.landing_state, el.landing_input()) - v_middle;
 }
 
@@ -813,6 +813,9 @@ void RealtimeModel::keep_back_half(Element& el, double h) const {
 }
 
 int RealtimeModel::landing_done(const Element& el, double h) const {
+  // Not while the pushrod is off the tappet or the rocker: the other bases hold those
+  // contacts closed, and projected onto one the parts would be pulled together at once.
+  if (!el.lander->pushrod_contacts_closed(el.landing_state, el.landing_input())) return -1;
   const ReducedElement::Forces& f = el.landing_state.forces;
   const bool seated = f.contact_N[2] > 0.0;
   if (!seated) {  // off its seat: a flight long enough for the open base
@@ -1219,8 +1222,12 @@ void RealtimeModel::reset(double t0) {
   evaluations_ = 0;
   failure_.clear();
   last_output_t_ = NAN;
+  last_step_ = 0.0;  // no step either side of the first sample yet
   fine_until_t_ = -INFINITY;  // a window after an opening ends with the run it opened in
-  for (auto& el : elements_) el.seat_impulse_m_s = 0.0;
+  for (auto& el : elements_) {
+    el.seat_impulse_m_s = 0.0;
+    el.valve_back_half_m_s = NAN;
+  }
 }
 
 VT_CLONES void RealtimeModel::output(Sample& out) {
@@ -1283,11 +1290,13 @@ VT_CLONES void RealtimeModel::output(Sample& out) {
     // (what an accelerometer sampled with a boxcar average reads; below the cut-off the
     // impact is short enough for its length not to matter).
     const double interval = std::isfinite(last_output_t_) && t_ > last_output_t_ ? t_ - last_output_t_ : step_;
-    // Landing, the landing base's acceleration as it is, sampled like the reference's: its
-    // 10-16 kHz ringing lands at 4-10 kHz at a 20 kHz output, above the cut-off. (Its mean
-    // over the sample instead, the valve's change of velocity, is half a sample late: on In.2
-    // at 700 r/min NRMSE 21 % against 11.5 %, measured.)
-    o.valve_accel_mps2 = centred_valve_accel(el) + el.seat_impulse_m_s / interval;
+    // The valve's mean acceleration over the step either side of the sample (centred_valve_accel):
+    // point samples of the landing base caught or missed its 30-50 us seat pulses.
+    // (Most samples: no switch at the step's end, no landing: the point acceleration is the
+    // centred mean.)
+    o.valve_accel_mps2 = (el.landing || !std::isnan(el.valve_back_half_m_s) ? centred_valve_accel(el)
+                                                                              : valve_point_accel(el)) +
+                         el.seat_impulse_m_s / interval;
     el.seat_impulse_m_s = 0.0;
     if (!element_details(i)) continue;
     double probe[Element::kProbes];

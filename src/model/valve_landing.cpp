@@ -6,12 +6,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace valvetrain_hil::model {
 
 ValveLanding::ValveLanding(const ValveTrainParameters& p, double cutoff_hz, double steps_per_period,
-                           double output_below_hz)
-    : model_(p, cutoff_hz), valve_velocity_(ReducedElement::probe_set({model_.velocity(ValveTrainElement::kValveLower)})) {
+                           double output_below_hz, bool pushrod_contacts)
+    : model_(p, cutoff_hz),
+      valve_velocity_(ReducedElement::probe_set({model_.velocity(ValveTrainElement::kValveLower)})),
+      // Exact only where the base keeps every mode: a law's force changes nothing in the dropped
+      // modes' static share, which the other contacts' balance and the compression would need.
+      unilateral_pushrod_(pushrod_contacts && model_.modes() == model_.full().dof_count()) {
+  {
+    const int connections[kPushrodContacts] = {ValveTrainElement::kTappetPushrod, ValveTrainElement::kPushrodRocker};
+    std::vector<ReducedElement::Probe> probes;
+    for (int j = 0; j < kPushrodContacts; ++j) {
+      const auto& c = model_.full().connections().at(static_cast<std::size_t>(connections[j]));
+      ReducedElement::Probe d = model_.displacement(c.a.front().first), r = model_.velocity(c.a.front().first);
+      for (auto* pr : {&d, &r}) {  // sum_k a_k x_k, from the first term's shape
+        pr->on_eta.setZero();
+        pr->on_eta_dot.setZero();
+        pr->constant = pr->on_u = pr->on_u_dot = pr->on_u_ddot = pr->on_input_force = 0.0;
+        pr->on_correction.setZero();
+      }
+      for (const auto& [dof, a] : c.a) {
+        const ReducedElement::Probe dd = model_.displacement(dof), vv = model_.velocity(dof);
+        d.on_eta += a * dd.on_eta;
+        d.constant += a * dd.constant;
+        d.on_u_dot += a * dd.on_u_dot;
+        d.on_u_ddot += a * dd.on_u_ddot;
+        d.on_input_force += a * dd.on_input_force;
+        d.on_correction += a * dd.on_correction;
+        r.on_eta_dot += a * vv.on_eta_dot;
+        r.on_u_dot += a * vv.on_u_dot;
+      }
+      pushrod_rows_[j] = d.on_eta;
+      probes.push_back(d);
+      probes.push_back(r);
+      pushrod_laws_[j] = ContactLaw::make(c.stiffness, c.damping, p.spring.preload_N * p.rocker.ratio);
+    }
+    pushrod_contacts_ = ReducedElement::probe_set(probes);
+  }
   const auto& omega = model_.basis().omega_rad_s;
   while (output_modes_ < omega.size() && omega[output_modes_] < 2 * M_PI * output_below_hz) ++output_modes_;
   const double c = model_.coupling_damping_bound();
@@ -27,9 +62,16 @@ int ValveLanding::substeps(double h) const {
 }
 
 const ValveLanding::Flows& ValveLanding::flows_for(double h) {
-  for (int k : {last_flows_, 1 - last_flows_})
-    if (std::abs(h - flows_[k].h) <= 1e-9 * h) return flows_[last_flows_ = k];
-  Flows& f = flows_[last_flows_ = 1 - last_flows_];
+  for (int k = 0; k < kCachedFlows; ++k)
+    if (std::abs(h - flows_[k].h) <= 1e-9 * h) {
+      flows_[k].used = ++flows_used_;
+      return flows_[last_flows_ = k];
+    }
+  last_flows_ = 0;  // the one used longest ago
+  for (int k = 1; k < kCachedFlows; ++k)
+    if (flows_[k].used < flows_[last_flows_].used) last_flows_ = k;
+  Flows& f = flows_[last_flows_];
+  f.used = ++flows_used_;
   f.h = h;
   const auto& omega2 = model_.modal_stiffness();
   const ModalVector damping = model_.modal_damping_diagonal();
@@ -55,6 +97,32 @@ void ValveLanding::start(State& s, const ReducedElementProjection& from_base, in
                           s.eta_dot.data());
   s.forces = model_.coupling(s.eta.data(), s.eta_dot.data(), in.u, in.u_dot, in.u_ddot, s.accel.data(), true,
                              Forces(), in.u_ddot_shaft);
+  open_pushrod_contacts(s, s.eta_dot.data(), in);
+}
+
+bool ValveLanding::pushrod_contacts_closed(const State& s, const Input& in) const {
+  if (!unilateral_pushrod_) return true;
+  double d[2 * kPushrodContacts];
+  model_.measure(pushrod_contacts_, s.eta.data(), s.eta_dot.data(), in.u, in.u_dot, in.u_ddot, s.forces, d);
+  for (int j = 0; j < kPushrodContacts; ++j)
+    if (!(evaluate(pushrod_laws_[j], d[2 * j], d[2 * j + 1]).force_N > 0.0)) return false;
+  return true;
+}
+
+void ValveLanding::open_pushrod_contacts(State& s, const double* eta_dot, const Input& in) const {
+  if (!unilateral_pushrod_) return;
+  double d[2 * kPushrodContacts];
+  model_.measure(pushrod_contacts_, s.eta.data(), eta_dot, in.u, in.u_dot, in.u_ddot, s.forces, d);
+  const int m = model_.modes();
+  for (int j = 0; j < kPushrodContacts; ++j) {
+    const ContactLaw& law = pushrod_laws_[j];
+    const double compression = d[2 * j], rate = d[2 * j + 1];
+    const double held = law.stiffness_N_m * compression + law.damping_Ns_m * rate;  // what the modes carry
+    const double excess = evaluate(law, compression, rate).force_N - held;
+    if (excess == 0.0) continue;
+    // The connection's force pushes its ends apart, on the modes -row^T F.
+    for (int i = 0; i < m; ++i) s.accel[i] -= pushrod_rows_[j][i] * excess;
+  }
 }
 
 void ValveLanding::substep(State& s, double h, const Input& in) {
@@ -66,6 +134,7 @@ void ValveLanding::substep(State& s, double h, const Input& in) {
                          s.eta.data(), s.eta_dot.data(), v_pred);
   s.forces = model_.coupling(s.eta.data(), v_pred, in.u, in.u_dot, in.u_ddot, s.accel.data(), true, s.forces,
                              in.u_ddot_shaft);
+  open_pushrod_contacts(s, v_pred, in);
   kernels::closing_kick(m, f.half_kick.data(), s.accel.data(), s.eta_dot.data());
 }
 

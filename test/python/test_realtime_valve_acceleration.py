@@ -24,12 +24,13 @@ the valve's landing at 193.3 deg and its bounces, the real-time model's first bo
 against the reference's 31, its last landing at 195.7 deg against 196.6).
 Away from those seat events the issue's measure holds (r 0.999, NRMSE 0.068, asserted).
 With the opt-in landing base (--landing-cutoff-hz 20000: the valve lands on the whole chain,
-sub-stepped; README, "The landing base") r 0.997, NRMSE 0.080: the issue's measure, asserted
-(0.126 when its samples were point samples of its modes below 10 kHz: its 30-50 us seat pulses
-caught or missed by the 20 kHz samples).
+sub-stepped, its pushrod's contacts unilateral; README, "The landing base") r 0.997, NRMSE
+0.086: the issue's measure, asserted (0.126 when its samples were point samples of its modes
+below 10 kHz: its 30-50 us seat pulses caught or missed by the 20 kHz samples; 0.080 with its
+pushrod's contacts held closed).
 Spectra over the synchronous cycle: within 2 dB at the valve-train mode (+0.48 dB, asserted)
 and at 302 of the 338 cam harmonics within 40 dB of the largest: to 3 kHz at 256 of 256
-(asserted), 3-4 kHz at 46 of 82, median +1.3 dB (held); with the landing base 307 of 338."""
+(asserted), 3-4 kHz at 46 of 82, median +1.3 dB (held); with the landing base 301 of 338."""
 import sys
 
 import numpy as np
@@ -124,7 +125,7 @@ def test_the_valve_acceleration_below_the_cut_off_against_the_reference(tmp_path
     assert r_away >= 0.95 and nrmse_away <= 0.10  # the issue's measure, away from the seat (0.999, 0.06)
 
     # With each landing on the whole chain (--landing-cutoff-hz 20000, opt-in: README, "Two
-    # models"): the valve's bounces kept, the issue's measure met (measured r 0.997, NRMSE 0.080).
+    # models"): the valve's bounces kept, the issue's measure met (measured r 0.997, NRMSE 0.086).
     landing = simulate(tmp_path, "realtime", SAMPLE_HZ, "--landing-cutoff-hz", 20000)
     b_landing = cycles(low_passed(landing["In.2.valve_accel_mps2"], SAMPLE_HZ), t, 1, REVOLUTIONS - 1).mean(axis=0)
     r_landing, nrmse_landing = agreement(cycle_a, b_landing)

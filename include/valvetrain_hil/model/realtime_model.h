@@ -128,19 +128,25 @@ struct RealtimeModelOptions {
   /// that element alone sub-stepped inside the step (landing_steps_per_period per period of
   /// the landing base's highest mode) from just before its touch-down until the seat has held
   /// its valve for landing_settle_s, or it flies off; 0: the arrival taken as an impact
-  /// (seat_bounces). Measured (README, "Two models"; 20000 is the whole chain, 26 modes to
-  /// 19.5 kHz on the default engine): In.2 alone at 700 r/min, the valve acceleration's NRMSE
-  /// 12.6 % against 17.0 % off, at 29 % more instructions per sample with eight elements at
-  /// 1100 r/min; but Ex.1 there with all eight, 54.9 % against 43.8 % off (its violent closing,
-  /// the tappet off its cam before the valve lands, comes out worse), and with 16000 (24
-  /// modes, to 13.9 kHz) the tappet re-struck its cam at up to 3.9 kN against the reference's
-  /// 1.4 (make fidelity: 900 and 1100 r/min peak forces +45 % and +69 %); with 20000 the peak
-  /// forces within 3 % on 7, 5, 2 of 8 elements at 700, 900, 1100 r/min (7, 7, 6 off). Hence
-  /// off by default.
+  /// (seat_bounces). Its pushrod's end contacts act as the reference's laws
+  /// (landing_pushrod_contacts). Measured (README, "Two models"; 20000 is the whole chain, 26
+  /// modes to 19.5 kHz on the default engine): the valve acceleration over issue 4's matrix (700,
+  /// 900, 1100 r/min, one element and eight, 27 cases) NRMSE median 13.5 % against 23.1 % off,
+  /// r >= 0.95 in 26 against 25; In.2 alone at 700 r/min 8.6 % against 15.8 %; but the
+  /// landings cost the speed bar (make bench). Hence off by default.
   double landing_cutoff_hz = 0.0;
-  /// The valve's acceleration during a landing from its base's modes below this [Hz]
-  /// (ValveLanding::valve_acceleration): half the 20 kHz sample rate of the node and the bench.
+  /// A guard: were a landing's sample without a step before it, its valve's acceleration from
+  /// its base's modes below this [Hz] (ValveLanding::valve_acceleration). A landing always
+  /// starts after a step, so the centred mean serves every sample.
   double landing_output_below_hz = 10000.0;
+  /// The pushrod's end contacts (tappet-pushrod, pushrod-rocker) unilateral during a landing,
+  /// as the reference has them (ValveLanding; the other bases hold them closed, and so does a
+  /// landing base that drops modes), and a landing not ended while one is open (but at
+  /// landing_max_s). Measured with eight elements at 1100 r/min: after In.2's landing the
+  /// reference's pushrod leaves the tappet (its contact's spring would carry 11 kN of tension)
+  /// and the tappet flies 15 um off its cam; with these 13-22 um, held closed 72-77 um (that
+  /// landing is chaotic: rounding-level changes move it within those ranges).
+  bool landing_pushrod_contacts = true;
   /// The landing's sub-steps per period of its base's highest mode.
   double landing_steps_per_period = 5.0;
   /// A landing starts where the valve's gap to its seat is below its closing speed times this
@@ -160,7 +166,10 @@ struct RealtimeModelOptions {
   /// within this of its own [m/s] (after a bounce into the rocker the stem's and seat's modes
   /// carried 43 % of it).
   double landing_leave_speed_m_s = 0.03;
-  /// The longest landing [s]: then the base the seat calls for, whatever the valve does.
+  /// The longest landing [s]: then the base the seat calls for, whatever the valve does (with
+  /// a pushrod contact open, the projection onto that base pulls its parts together).
+  /// (Neither settle nor flight ends a landing while a pushrod contact is open:
+  /// landing_pushrod_contacts.)
   double landing_max_s = 3e-3;
 };
 
@@ -187,8 +196,10 @@ class RealtimeModel {
   double time_s() const { return t_; }
   double step_s() const { return step_; }
 
-  /// Outputs at time_s(). Not const: the valve accelerations include the seat impacts since
-  /// the previous output (reported once, as the mean acceleration over that interval).
+  /// Outputs at time_s(). Each valve's acceleration is its mean over the step either side of
+  /// time_s() (a landing's second half looked ahead on a copy of its state), plus the seat's
+  /// impacts since the previous output as the mean acceleration over that interval (reported
+  /// once: hence not const).
   void output(Sample& out);
   const OutputLayout& layout() const { return layout_; }
   std::string failure_reason() const { return failure_; }

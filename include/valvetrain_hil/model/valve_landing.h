@@ -10,12 +10,18 @@
 // models"); a landing lasts about a millisecond of each cam revolution, so only the landing
 // element is sub-stepped there, at its own step, and only then.
 //
+// The pushrod's end contacts (tappet-pushrod, pushrod-rocker) act here as the reference's
+// unilateral laws; the other bases hold them closed. After a hard landing the valve's bounce
+// throws the rocker and the pushrod back off the tappet, which in the reference stays near its
+// cam (15 um) and held to the pushrod flew 72-77 um (eight elements at 1100 r/min, measured).
+//
 // The scheme is the real-time model's matched Verlet (realtime_model.h): each mode's own
 // damping in its exact flow, its stiffness and the coupling (contacts, damping between modes,
 // the input) in kicks, each mode's mass scaled so that its discrete frequency is its own.
 // Nothing is allocated after construction.
 #pragma once
 
+#include "valvetrain_hil/model/contact_law.h"
 #include "valvetrain_hil/model/reduced_element.h"
 
 namespace valvetrain_hil::model {
@@ -39,7 +45,11 @@ class ValveLanding {
   /// @throws std::invalid_argument where more than ReducedElement::kMaxModes modes lie below
   ///         the cut-off
   /// @param output_below_hz valve_acceleration() from the modes below it alone
-  ValveLanding(const ValveTrainParameters& p, double cutoff_hz, double steps_per_period, double output_below_hz);
+  /// @param pushrod_contacts the pushrod's end contacts unilateral (else held closed, as the
+  ///        other bases have them); only where the base keeps every mode of the chain (the
+  ///        whole chain: 20 kHz on the default engine), else held closed too
+  ValveLanding(const ValveTrainParameters& p, double cutoff_hz, double steps_per_period, double output_below_hz,
+               bool pushrod_contacts = true);
 
   const ReducedElement& model() const { return model_; }
   /// The longest sub-step: steps_per_period per period of the highest retained mode, and half
@@ -53,6 +63,9 @@ class ValveLanding {
              const double* eta_dot, const Forces& from_forces, const Input& in) const;
   /// One sub-step of h, `in` the input at its end.
   void substep(State& s, double h, const Input& in);
+
+  /// Whether the pushrod's end contacts both carry load (the other bases hold them closed).
+  bool pushrod_contacts_closed(const State& s, const Input& in) const;
 
   /// The valve's velocity [m/s] (its lower mass, where the seat acts).
   double valve_velocity(const State& s, const Input& in) const;
@@ -68,18 +81,33 @@ class ValveLanding {
  private:
   struct Flows {
     double h = 0.0;
+    long used = 0;  // when last asked for (flows_for replaces the one used longest ago)
     ModalVector xx, xv, vx, vv, half_kick, inverse_mass;
   };
-  /// The flows over h: two sub-step lengths cached (those of a step and of its half,
-  /// RealtimeModel::advance_to).
+  /// The flows over h: three sub-step lengths cached (a step's, its half's in an opening
+  /// window, RealtimeModel::advance_to, and a look ahead's over half of either).
   const Flows& flows_for(double h);
+
+  /// The pushrod's end contacts as the reference has them, unilateral: the base holds them
+  /// closed (its modes have their springs), so where one would pull, its spring's force is
+  /// taken back out of s.accel.
+  void open_pushrod_contacts(State& s, const double* eta_dot, const Input& in) const;
 
   ReducedElement model_;
   ReducedElementProbeSet valve_velocity_;
+  // The pushrod's end contacts (tappet-pushrod, pushrod-rocker): each one's compression and
+  // its rate (probes 2j and 2j + 1), law, and direction on the modes (the compression's row).
+  static constexpr int kPushrodContacts = 2;
+  bool unilateral_pushrod_ = true;
+  ReducedElementProbeSet pushrod_contacts_;
+  ContactLaw pushrod_laws_[kPushrodContacts];
+  ModalVector pushrod_rows_[kPushrodContacts];
   double max_substep_ = 0.0;
   int output_modes_ = 0;
-  Flows flows_[2];
+  static constexpr int kCachedFlows = 3;
+  Flows flows_[kCachedFlows];
   int last_flows_ = 0;
+  long flows_used_ = 0;
 };
 
 }  // namespace valvetrain_hil::model
