@@ -292,20 +292,26 @@ ReducedElement::Probe ReducedElement::velocity(int dof) const {
 
 ReducedElement::Probe ReducedElement::connection_force(int connection) const {
   const auto& c = full_.connections().at(static_cast<std::size_t>(connection));
+  return connection_combination(connection, c.stiffness, c.damping);
+}
+
+ReducedElement::Probe ReducedElement::connection_combination(int connection, double on_compression,
+                                                             double on_rate) const {
+  const auto& c = full_.connections().at(static_cast<std::size_t>(connection));
   Probe p;
   p.on_eta = p.on_eta_dot = ModalVector::Zero(modes());
   for (const auto& [dof, a] : c.a) {
     const Probe d = displacement(dof), v = velocity(dof);
-    p.on_eta += c.stiffness * a * d.on_eta;
-    p.on_eta_dot += c.damping * a * v.on_eta_dot;
-    p.constant += c.stiffness * a * d.constant;
-    p.on_input_force += c.stiffness * a * d.on_input_force;
-    p.on_u_ddot += c.stiffness * a * d.on_u_ddot;
-    p.on_correction += c.stiffness * a * d.on_correction;
-    p.on_u_dot += c.stiffness * a * d.on_u_dot + c.damping * a * v.on_u_dot;
+    p.on_eta += on_compression * a * d.on_eta;
+    p.on_eta_dot += on_rate * a * v.on_eta_dot;
+    p.constant += on_compression * a * d.constant;
+    p.on_input_force += on_compression * a * d.on_input_force;
+    p.on_u_ddot += on_compression * a * d.on_u_ddot;
+    p.on_correction += on_compression * a * d.on_correction;
+    p.on_u_dot += on_compression * a * d.on_u_dot + on_rate * a * v.on_u_dot;
   }
-  p.on_u += c.stiffness * c.a_input;
-  p.on_u_dot += c.damping * c.a_input;
+  p.on_u += on_compression * c.a_input;
+  p.on_u_dot += on_rate * c.a_input;
   return p;
 }
 

@@ -22,24 +22,8 @@ ValveLanding::ValveLanding(const ValveTrainParameters& p, double cutoff_hz, doub
     std::vector<ReducedElement::Probe> probes;
     for (int j = 0; j < kPushrodContacts; ++j) {
       const auto& c = model_.full().connections().at(static_cast<std::size_t>(connections[j]));
-      ReducedElement::Probe d = model_.displacement(c.a.front().first), r = model_.velocity(c.a.front().first);
-      for (auto* pr : {&d, &r}) {  // sum_k a_k x_k, from the first term's shape
-        pr->on_eta.setZero();
-        pr->on_eta_dot.setZero();
-        pr->constant = pr->on_u = pr->on_u_dot = pr->on_u_ddot = pr->on_input_force = 0.0;
-        pr->on_correction.setZero();
-      }
-      for (const auto& [dof, a] : c.a) {
-        const ReducedElement::Probe dd = model_.displacement(dof), vv = model_.velocity(dof);
-        d.on_eta += a * dd.on_eta;
-        d.constant += a * dd.constant;
-        d.on_u_dot += a * dd.on_u_dot;
-        d.on_u_ddot += a * dd.on_u_ddot;
-        d.on_input_force += a * dd.on_input_force;
-        d.on_correction += a * dd.on_correction;
-        r.on_eta_dot += a * vv.on_eta_dot;
-        r.on_u_dot += a * vv.on_u_dot;
-      }
+      const ReducedElement::Probe d = model_.connection_combination(connections[j], 1.0, 0.0);
+      const ReducedElement::Probe r = model_.connection_combination(connections[j], 0.0, 1.0);
       pushrod_rows_[j] = d.on_eta;
       probes.push_back(d);
       probes.push_back(r);

@@ -231,6 +231,9 @@ class ReducedElement {
   Probe velocity(int dof) const;
   /// Force of one of the chain's bilateral connections (ValveTrainElement::connections()).
   Probe connection_force(int connection) const;
+  /// on_compression times a connection's compression plus on_rate times its rate (its force
+  /// with its stiffness and damping; 1, 0 and 0, 1 the compression and its rate alone).
+  Probe connection_combination(int connection, double on_compression, double on_rate) const;
   using ProbeSet = ReducedElementProbeSet;
   static ProbeSet probe_set(const std::vector<Probe>& probes);
   /// Every probe of the set into out[0 .. size) (allocation-free).
